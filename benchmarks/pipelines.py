@@ -14,8 +14,8 @@ import numpy as np
 
 from benchmarks.models import time_grid
 from serialdyn.dynamics import virtual_powers
-from serialdyn.dynamics.virtual_powers import run_chunks
 from serialdyn.model import Robot
+from serialdyn.parallel import run_chunks
 from serialdyn.robots.ttr import TTRParameters, ttr_motion_at
 
 STREAM_CHUNK = 16384

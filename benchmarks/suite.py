@@ -38,8 +38,9 @@ import serialdyn
 from benchmarks import models, peers
 from benchmarks.pipelines import STREAM_CHUNK, digest, stream, whole
 from serialdyn.dynamics import METHODS, Method, virtual_powers
-from serialdyn.dynamics.virtual_powers import default_threads, recorded_operations
+from serialdyn.dynamics.virtual_powers import recorded_operations
 from serialdyn.motion import Motion
+from serialdyn.parallel import cpu_count
 from serialdyn.robots.ttr import TTRParameters, ttr_motion_at, ttr_robot
 
 GIB = 1024**3
@@ -71,10 +72,10 @@ class Config:
 
 FULL = Config("full", ttr_samples=10**7, ur5_samples=10**6, loop_samples=10**5, memory_samples=10**7,
               growth_samples=10**5, growth_joints=tuple(range(1, 13)), startup_runs=5, repeats=5,
-              threads=default_threads(), budget_s=10.0)
+              threads=cpu_count(), budget_s=10.0)
 QUICK = Config("quick", ttr_samples=10**5, ur5_samples=10**5, loop_samples=10**4, memory_samples=10**6,
                growth_samples=10**4, growth_joints=(1, 2, 3, 4), startup_runs=3, repeats=3,
-               threads=default_threads(), budget_s=3.0)
+               threads=cpu_count(), budget_s=3.0)
 
 TARGETS = {
     "ttr_recursion_ns": 300.0,
@@ -84,7 +85,7 @@ TARGETS = {
     "ur5_generated_ns": 100.0,
     "ur5_generated_vs_pin2": 4.0,
     "memory_bytes": 1 * GIB,
-    "startup_s": 2.0,
+    "startup_s": 1.0,
     "growth_r2": 0.98,
     "rel_diff": 1e-10,
 }

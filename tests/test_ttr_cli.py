@@ -115,11 +115,11 @@ def test_python_module_entry_point(tmp_path):
 
 
 def test_figures_are_the_same_drawn_in_parallel_or_not(monkeypatch):
-    from serialdyn import plots
+    from serialdyn import parallel
     from serialdyn.commands import ttr as command
     from serialdyn.robots.ttr import Span
 
     case = command.compute(TTRParameters(), Span.QUARTER, True, 41)
-    parallel = command.render(case)
-    monkeypatch.setattr(plots.os, "sched_getaffinity", lambda _pid: {0})
-    assert command.render(case) == parallel
+    forked = command.render(case)
+    monkeypatch.setattr(parallel, "cpu_count", lambda: 1)
+    assert command.render(case) == forked

@@ -16,20 +16,23 @@ class CommandError(Exception):
     """A user error: printed as ``serialdyn: error: ...`` with exit status 2, never a traceback."""
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(commands: tuple[str, ...] = COMMANDS) -> argparse.ArgumentParser:
+    """The parser with the subcommands ``commands`` registered (each imports its module)."""
     parser = argparse.ArgumentParser(
         prog="serialdyn",
         description="Kinematics and dynamics of serial robots by the recursive matrix method.",
     )
     parser.add_argument("--version", action="version", version=f"serialdyn {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in COMMANDS:
+    for name in commands:
         importlib.import_module(f"serialdyn.commands.{name}").register(sub)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else argv
+    # Naming a command imports that command's module alone; anything else (help, a typo) needs all.
+    parser = build_parser((argv[0],) if argv and argv[0] in COMMANDS else COMMANDS)
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)

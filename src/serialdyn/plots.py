@@ -7,17 +7,13 @@ of the command's figures."""
 from __future__ import annotations
 
 import io
-import multiprocessing
-import os
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
-from itertools import repeat
+from functools import partial
 
 import matplotlib
-import numpy as np
 from matplotlib.figure import Figure
 
-from serialdyn.dynamics.common import JointForces
+from serialdyn.parallel import forked_map
 
 PNG_DPI = 150
 
@@ -45,57 +41,9 @@ def render_figures(jobs: Mapping[str, FigureJob], formats: Sequence[str] = ("png
     """Draw every figure in every format: ``{"name.fmt": bytes}``.
 
     Drawing takes most of a command's run time, so on several CPUs the figures are drawn in forked
-    processes, each inheriting the imported modules; the files are the same either way.
+    processes; the files are the same either way.
     """
-    items = list(jobs.items())
-    try:
-        cpus = len(os.sched_getaffinity(0))
-    except AttributeError:
-        cpus = os.cpu_count() or 1
-    workers = min(cpus, len(items))
     out: dict[str, bytes] = {}
-    if workers > 1 and "fork" in multiprocessing.get_all_start_methods():
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-            for files in pool.map(_draw, items, repeat(formats)):
-                out.update(files)
-    else:
-        for item in items:
-            out.update(_draw(item, formats))
+    for files in forked_map(partial(_draw, formats=formats), jobs.items()):
+        out.update(files)
     return out
-
-
-def _style(ax, t: np.ndarray, label: str, unit: str) -> None:
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel(f"{label} [{unit}]")
-    if t[-1] > t[0]:
-        ax.set_xlim(t[0], t[-1])
-    ax.grid(True, alpha=0.3)
-    ax.axhline(0.0, color="0.5", linewidth=0.6)
-
-
-def joint_force_figure(forces: JointForces, j: int, label: str, unit: str, title: str = "") -> Figure:
-    """One actuator force or torque over time (the seed paper's Figs. 2-4)."""
-    fig = Figure(figsize=(6.4, 3.6))
-    fig.subplots_adjust(left=0.15, right=0.97, bottom=0.14, top=0.9)
-    ax = fig.add_subplot()
-    ax.plot(forces.t, forces.Q[:, j], color="C0", linewidth=1.4)
-    _style(ax, forces.t, label, unit)
-    ax.set_title(title or f"{label}(t)")
-    return fig
-
-
-def joint_forces_figure(forces: JointForces, labels: Sequence[str], units: Sequence[str], title: str = "") -> Figure:
-    """All actuator forces and torques over time, one panel each, sharing the time axis."""
-    n = forces.Q.shape[1]
-    height = 2.2 * n + 0.8
-    fig = Figure(figsize=(6.4, height))
-    fig.subplots_adjust(left=0.15, right=0.97, bottom=0.5 / height, top=1 - 0.5 / height, hspace=0.12)
-    axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
-    for j, ax in enumerate(axes):
-        ax.plot(forces.t, forces.Q[:, j], color=f"C{j}", linewidth=1.4)
-        _style(ax, forces.t, labels[j], units[j])
-        if j < n - 1:
-            ax.set_xlabel("")
-    if title:
-        fig.suptitle(title)
-    return fig

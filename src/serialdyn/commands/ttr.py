@@ -199,16 +199,16 @@ def summary_markdown(case: TTRCase) -> str:
 
 def render(case: TTRCase) -> dict[str, bytes]:
     """All output files, in memory."""
-    from serialdyn.plots import joint_force_figure, joint_forces_figure, render_figures
+    from serialdyn.charts import joint_force_chart, joint_forces_chart, render_charts
 
     files = {"ttr.csv": csv_bytes(CSV_COLUMNS, table(case)), "summary.md": summary_markdown(case).encode()}
     titles = ("Force f10 of the first actuator (Fig. 2)", "Force f21 of the second actuator (Fig. 3)",
               "Torque m32 of the third actuator (Fig. 4)")
-    jobs = {"forces": (joint_forces_figure, (case.forces, FORCE_NAMES, FORCE_UNITS,
-                                             "TTR robot: actuator forces along the weld"))}
-    jobs.update({name: (joint_force_figure, (case.forces, j, name, FORCE_UNITS[j], titles[j]))
-                 for j, name in enumerate(FORCE_NAMES)})
-    files.update(render_figures(jobs))
+    charts = {"forces": joint_forces_chart(case.forces, FORCE_NAMES, FORCE_UNITS,
+                                           "TTR robot: actuator forces along the weld")}
+    charts.update({name: joint_force_chart(case.forces, j, name, FORCE_UNITS[j], titles[j])
+                   for j, name in enumerate(FORCE_NAMES)})
+    files.update(render_charts(charts))
     return files
 
 

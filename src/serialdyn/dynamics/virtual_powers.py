@@ -19,11 +19,9 @@ the last body inwards as the paper's nested ``a_21^T a_32^T F_30``.
 
 from __future__ import annotations
 
-import os
 import threading
 import weakref
-from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -33,6 +31,7 @@ from serialdyn.dynamics.common import JointForces, Method, check_finite
 from serialdyn.kinematics import ChainState, chain_state
 from serialdyn.model import JointType, Robot
 from serialdyn.motion.core import Motion
+from serialdyn.parallel import cpu_count, run_chunks
 
 DEFAULT_CHUNK = 8192
 """Samples evaluated together: large enough to amortise Python overhead, small enough for cache."""
@@ -71,27 +70,6 @@ def virtual_powers_components(bodies: Sequence[Any], state: ChainState, gravity:
             f_acc = V.vadd(forces[k], f_back)
         q_out[k] = f_acc[2] if state.joints[k] is JointType.PRISMATIC else m_acc[2]
     return q_out
-
-
-def default_threads() -> int:
-    """The CPUs this process may run on: the default number of threads that share the chunks."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:
-        return os.cpu_count() or 1
-
-
-def run_chunks(work: Callable[[int], None], starts: Sequence[int], threads: int) -> None:
-    """Call ``work(start)`` for every chunk, on up to ``threads`` threads (NumPy releases the GIL in
-    its ufuncs, so the chunks share the CPUs)."""
-    workers = min(threads, len(starts))
-    if workers <= 1:
-        for start in starts:
-            work(start)
-    else:
-        with ThreadPoolExecutor(workers) as pool:
-            for _ in pool.map(work, starts):
-                pass
 
 
 _PROGRAMS: dict[int, tuple[weakref.ref, V.Program]] = {}
@@ -186,6 +164,6 @@ def virtual_powers(robot: Robot, motion: Motion, chunk: int = DEFAULT_CHUNK, thr
         for j, value in enumerate(results):
             out[start:stop, j] = value
 
-    run_chunks(evaluate, starts, default_threads() if threads is None else threads)
+    run_chunks(evaluate, starts, cpu_count() if threads is None else threads)
     check_finite(out, robot.joint_names, motion.t, f"{robot.name}: virtual-powers force")
     return JointForces(motion.t, out, Method.VIRTUAL_POWERS.value, robot.joint_names)
