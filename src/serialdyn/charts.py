@@ -25,7 +25,7 @@ from serialdyn.dynamics.common import JointForces
 from serialdyn.parallel import forked_map
 
 PNG_DPI = 150
-"""Resolution of :func:`chart_png`, in pixels per inch."""
+"""Resolution of every PNG figure of the package, in pixels per inch."""
 
 COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
 """Line colours of successive panels (matplotlib's default cycle)."""

@@ -13,9 +13,8 @@ from functools import partial
 import matplotlib
 from matplotlib.figure import Figure
 
+from serialdyn.charts import PNG_DPI
 from serialdyn.parallel import forked_map
-
-PNG_DPI = 150
 
 
 def figure_bytes(fig: Figure, fmt: str) -> bytes:
