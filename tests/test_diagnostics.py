@@ -8,7 +8,6 @@ import math
 import numpy as np
 import pytest
 
-from serialdyn.commands.weld import advice, compute
 from serialdyn.diagnostics import (
     Channel,
     Event,
@@ -20,6 +19,7 @@ from serialdyn.model import Body, JointType, Robot
 from serialdyn.motion import Motion
 from serialdyn.motion.seamfile import parse_weld
 from serialdyn.robots.ttr import TTRParameters
+from serialdyn.weld import weld
 from tests.helpers import RTOL_ROUNDING
 
 PAPER = TTRParameters()
@@ -35,7 +35,7 @@ ramp_time = {ramp_time}
 
 def ttr_run(seam: str, ramp: str = "quintic", ramp_time: float = 1.0, weave: str = "", rate: float = 50):
     text = seam + TTR_TIME.format(ramp=ramp, ramp_time=ramp_time) + f"sample_rate = {rate}\n" + weave
-    return compute("ttr", parse_weld(text, "test.toml"))
+    return weld("ttr", parse_weld(text, "test.toml"))
 
 
 def steps_at(run, kind: str, channel: str, order: int):
@@ -46,7 +46,7 @@ def test_the_papers_weave_steps_m32_at_the_start():
     from pathlib import Path
 
     text = (Path(__file__).parents[1] / "examples" / "seams" / "paper.toml").read_text()
-    run = compute("ttr", parse_weld(text, "paper.toml"))
+    run = weld("ttr", parse_weld(text, "paper.toml"))
     start = run.continuity.of(kind="start")
     assert start, "the paper's motion starts on the move"
     w = 2 * math.pi * PAPER.nu
@@ -57,12 +57,12 @@ def test_the_papers_weave_steps_m32_at_the_start():
     forces = steps_at(run, "start", "forces", 0)
     half = 0.5 * PAPER.m3 * PAPER.l3
     # at t = 0: phi32 = dphi32 = 0, d2lambda10 = 0, d2lambda21 = 2 r (2 pi / T)^2 (eq. 8)
-    assert forces["phi32"].size == pytest.approx(PAPER.J3 * ddphi0, rel=1e-12)
-    assert forces["lambda10"].size == pytest.approx(half * ddphi0, rel=1e-12)
+    assert forces["m32"].size == pytest.approx(PAPER.J3 * ddphi0, rel=1e-12)
+    assert forces["f10"].size == pytest.approx(half * ddphi0, rel=1e-12)
     ddl21 = 2 * PAPER.r * (2 * math.pi / PAPER.T) ** 2
-    assert forces["lambda21"].size == pytest.approx((PAPER.m2 + PAPER.m3) * ddl21, rel=1e-12)
+    assert forces["f21"].size == pytest.approx((PAPER.m2 + PAPER.m3) * ddl21, rel=1e-12)
     assert steps_at(run, "start", "tool point", 1)["x"].size == pytest.approx(PAPER.r * 2 * math.pi / PAPER.T)
-    assert "ramp_in" in " ".join(advice(run))
+    assert "ramp_in" in " ".join(run.advice())
 
 
 def test_a_ramped_in_weave_on_a_smooth_travel_law_has_no_step_anywhere():
@@ -92,7 +92,7 @@ def test_a_sharp_corner_steps_the_joint_rates_by_the_change_of_direction():
     assert rates["lambda10"].left == pytest.approx(0.02, rel=1e-12) and rates["lambda10"].right == pytest.approx(0.0)
     assert rates["lambda21"].size == pytest.approx(0.02, rel=1e-12)
     assert steps_at(run, "seam join", "seam point", 1)["x"].size == pytest.approx(0.02, rel=1e-12)
-    assert any("sharp corners" in a for a in advice(run))
+    assert any("sharp corners" in a for a in run.advice())
 
 
 def test_a_line_to_arc_join_steps_the_acceleration_by_v2_over_r():
@@ -147,7 +147,7 @@ def test_the_ttr_tip_is_singular_whenever_the_arm_hangs_vertically():
     from pathlib import Path
 
     text = (Path(__file__).parents[1] / "examples" / "seams" / "paper.toml").read_text()
-    run = compute("ttr", parse_weld(text, "paper.toml"))
+    run = weld("ttr", parse_weld(text, "paper.toml"))
     runs = run.tip_jacobian.singular.intervals
     # phi32 = phi* (1 - cos 2 pi nu t) = 0 at t = 0, 2, 4, 6, 8 s (erratum 4: det J = -l3 sin phi32)
     assert [a for a, _, _ in runs] == pytest.approx([0.0, 2.0, 4.0, 6.0, 8.0])

@@ -36,7 +36,7 @@ def test_the_papers_seam_and_weave_give_the_papers_forces(tmp_path, capsys, robo
     assert "wrote 5 files" in capsys.readouterr().out
     closed = ttr_closed_form_forces(TTRParameters(), ttr_motion())
     header, forces = table(out / "forces.csv")
-    assert header[:4] == ["t [s]", "lambda10 [N]", "lambda21 [N]", "phi32 [N m]"]
+    assert header[:4] == ["t [s]", "f10 [N]", "f21 [N]", "m32 [N m]"]
     assert np.array_equal(forces[:, 0], closed.t)
     assert_rel_close(forces[:, 1:4], closed.Q, RTOL_ROUNDING, "forces of serialdyn weld vs eq. (20)-(21) by hand")
     _, joints = table(out / "joints.csv")

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from serialdyn.jacobians import SINGULAR_RTOL, Singularities, singularities
-from serialdyn.model import JointType, Robot
+from serialdyn.model import Robot, joint_units
 from serialdyn.motion.core import Motion
 
 CONTINUITY_RTOL = 1e-8
@@ -208,6 +208,7 @@ def joint_limits(robot: Robot, motion: Motion, forces: np.ndarray | None = None)
     ``forces`` is the generalised force Q of shape (N, n), if known.
     """
     out = []
+    units = joint_units(robot).position
     for j, b in enumerate(robot.bodies):
         q, dq = motion.q[:, j], motion.dq[:, j]
         bad = (q < b.q_min) | (q > b.q_max) | (np.abs(dq) > b.dq_max)
@@ -216,7 +217,7 @@ def joint_limits(robot: Robot, motion: Motion, forces: np.ndarray | None = None)
             effort = float(np.abs(forces[:, j]).max())
             bad |= np.abs(forces[:, j]) > b.effort_max
         first = float(motion.t[np.argmax(bad)]) if bad.any() else None
-        out.append(JointLimit(b.joint_name, "m" if b.joint is JointType.PRISMATIC else "rad", float(q.min()),
+        out.append(JointLimit(b.joint_name, units[j], float(q.min()),
                               float(q.max()), b.q_min, b.q_max, float(np.abs(dq).max()), b.dq_max, effort,
                               b.effort_max, first))
     return LimitReport(tuple(out))

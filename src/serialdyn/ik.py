@@ -27,7 +27,6 @@ An unreachable point, a joint beyond its limits or a singular Jacobian stops the
 
 from __future__ import annotations
 
-import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -35,7 +34,7 @@ import numpy as np
 from serialdyn import _vec as V
 from serialdyn.jacobians import SINGULAR_RTOL, jacobian_columns
 from serialdyn.kinematics import chain_state, point_state, stack_mats, stack_vecs
-from serialdyn.model import BodyPoint, JointType, Robot
+from serialdyn.model import BodyPoint, JointType, Robot, find_point, joint_units
 from serialdyn.motion.core import Motion
 from serialdyn.motion.paper import ScalarLaw
 
@@ -134,23 +133,6 @@ class IKSolution:
     method: str
 
 
-def resolve_point(robot: Robot, name: str | BodyPoint | None) -> BodyPoint:
-    """A robot point by name, ``"O<k>"`` for the origin of body k (1-based, the paper's O_k), or the
-    robot's tip for None."""
-    if isinstance(name, BodyPoint):
-        return name
-    if name is None or name == "":
-        return robot.tip_point
-    names = {p.name for p in robot.points}
-    if name in names:
-        return robot.point(name)
-    m = re.fullmatch(r"O(\d+)", name)
-    if m and 1 <= int(m.group(1)) <= robot.n:
-        return BodyPoint(name, int(m.group(1)) - 1, np.zeros(3))
-    valid = ", ".join([*sorted(names), f"O1..O{robot.n}"])
-    raise ValueError(f"robot {robot.name!r} has no point {name!r}; expected one of {valid}")
-
-
 def active_joints(robot: Robot, point: BodyPoint, orientation: bool) -> tuple[int, ...]:
     """Joints that can move ``point`` (and its body's orientation when ``orientation``)."""
     on_axis = not np.any(point.position[:2])
@@ -199,7 +181,7 @@ def _limit_violation(robot: Robot, q: np.ndarray, slack: float) -> tuple[int, in
     i = int(np.flatnonzero(bad.any(axis=1))[0])
     j = int(np.flatnonzero(bad[i])[0])
     b = robot.bodies[j]
-    unit = "m" if b.joint is JointType.PRISMATIC else "rad"
+    unit = joint_units(robot).position[j]
     which, limit = ("lower", b.q_min) if q[i, j] < b.q_min else ("upper", b.q_max)
     return i, j, f"joint {b.joint_name!r} reaches {q[i, j]:.6g} {unit}, beyond its {which} limit {limit:.6g} {unit}"
 
@@ -262,7 +244,7 @@ class NumericalIK:
     ----------
     robot : Robot
     point : str, BodyPoint or None
-        The point that follows the path (see :func:`resolve_point`); default the robot's tip.
+        The point that follows the path (see :func:`serialdyn.model.find_point`); default the robot's tip.
     initial : array_like, shape (n,), or None
         Where the search for the first sample starts, and the value of the joints left out of the
         task. Default: 0 clipped into each joint's limits. It selects the solution branch.
@@ -280,7 +262,7 @@ class NumericalIK:
     def __init__(self, robot: Robot, point=None, initial=None, orientation: bool = False,
                  singular_rtol: float = SINGULAR_RTOL):
         self.robot = robot
-        self.point = resolve_point(robot, point)
+        self.point = find_point(robot, point)
         self.orientation = bool(orientation)
         self.active = active_joints(robot, self.point, self.orientation)
         if not self.active:
@@ -655,5 +637,5 @@ def add_joint_weave(motion: Motion, joint: int, weave: ScalarLaw) -> Motion:
 
 __all__ = [
     "IKError", "IKSolution", "NumericalIK", "PointTarget", "active_joints", "add_joint_weave", "check_limits",
-    "resolve_point", "rotation_vector", "task_jacobian", "ttr_geometry", "ttr_inverse_kinematics",
+    "rotation_vector", "task_jacobian", "ttr_geometry", "ttr_inverse_kinematics",
 ]

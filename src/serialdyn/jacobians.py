@@ -14,7 +14,7 @@ import numpy as np
 
 from serialdyn import _vec as V
 from serialdyn.kinematics import ChainState, chain_state, joint_columns, stack_mats, stack_vecs
-from serialdyn.model import BodyPoint, JointType, Robot
+from serialdyn.model import BodyPoint, JointType, Robot, find_point
 from serialdyn.motion.core import Motion
 
 SINGULAR_RTOL = 1e-9
@@ -37,14 +37,6 @@ def jacobian_columns(state: ChainState, body: int, r: V.Vec) -> list[tuple[V.Vec
     return cols
 
 
-def _resolve(robot: Robot, point: BodyPoint | str | None) -> BodyPoint:
-    if point is None:
-        return robot.tip_point
-    if isinstance(point, str):
-        return robot.point(point)
-    return point
-
-
 def _jacobian_0(robot: Robot, motion: Motion, pt: BodyPoint) -> tuple[ChainState, np.ndarray]:
     motion.require_joints(robot)
     n = motion.samples
@@ -64,7 +56,7 @@ def point_jacobian_0(robot: Robot, motion: Motion, point: BodyPoint | str | None
     ndarray, shape (N, 6, n)
         Rows ``[v_P; omega]`` in T0 (m/s and rad/s per unit joint rate); columns in joint order.
     """
-    return _jacobian_0(robot, motion, _resolve(robot, point))[1]
+    return _jacobian_0(robot, motion, find_point(robot, point))[1]
 
 
 def point_jacobian_body(robot: Robot, motion: Motion, point: BodyPoint | str | None = None) -> np.ndarray:
@@ -75,7 +67,7 @@ def point_jacobian_body(robot: Robot, motion: Motion, point: BodyPoint | str | N
     ndarray, shape (N, 6, n)
         Rows ``[v_P; omega_k0]`` in frame k.
     """
-    pt = _resolve(robot, point)
+    pt = find_point(robot, point)
     state, jac0 = _jacobian_0(robot, motion, pt)
     a = stack_mats([state.a_k0[pt.body]], motion.samples)[:, 0]
     return np.concatenate([a @ jac0[:, :3], a @ jac0[:, 3:]], axis=1)

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from serialdyn import _vec as V
-from serialdyn.model import BodyPoint, JointType, Robot
+from serialdyn.model import BodyPoint, JointType, Robot, find_point
 from serialdyn.motion.core import Motion
 
 NUMERIC_TRIG = SimpleNamespace(sin=np.sin, cos=np.cos)
@@ -244,14 +244,11 @@ class PointKinematics:
 def point_kinematics(robot: Robot, motion: Motion, point: BodyPoint | str | None = None) -> PointKinematics:
     """Position, velocity and acceleration of a body point along ``motion``.
 
-    ``point`` is a :class:`BodyPoint`, the name of one of the robot's points, or ``None`` for
-    the robot's tip.
+    ``point`` is a :class:`BodyPoint`, the name of one of the robot's points or ``O<k>``, or
+    ``None`` for the robot's tip (see :func:`serialdyn.model.find_point`).
     """
     motion.require_joints(robot)
-    if point is None:
-        point = robot.tip_point
-    elif isinstance(point, str):
-        point = robot.point(point)
+    point = find_point(robot, point)
     n = motion.samples
     s = chain_state(robot.bodies[: point.body + 1], *joint_columns(motion))
     p = point_state(s, point.body, V.as_vec(point.position))

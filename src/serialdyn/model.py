@@ -14,8 +14,10 @@ O_k in frame k-1 at ``q_k = 0``). All quantities are in SI units.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from enum import StrEnum
+from typing import NamedTuple
 
 import numpy as np
 
@@ -31,6 +33,16 @@ STANDARD_GRAVITY = 9.81
 
 class ModelError(ValueError):
     """A robot description that is not a valid serial chain; the message names the element."""
+
+
+class PointError(ModelError, KeyError):
+    """A point name that the robot does not have; the message lists the names it has.
+
+    A :class:`KeyError` too, so that ``robot.point(name)`` behaves as a lookup.
+    """
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
 
 
 class JointType(StrEnum):
@@ -201,6 +213,9 @@ class Robot:
         Named points (the tool tip ``G`` of the TTR robot).
     tip : str
         Name of the point taken as the end effector; defaults to the origin of the last body.
+    actuators : tuple of str
+        Names of the actuator outputs, one per joint (the TTR robot's ``f10, f21, m32``); empty
+        for the joint names. Read them through :attr:`actuator_names`.
     """
 
     name: str
@@ -208,6 +223,7 @@ class Robot:
     gravity: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, -STANDARD_GRAVITY]))
     points: tuple[BodyPoint, ...] = ()
     tip: str = ""
+    actuators: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         bodies = tuple(self.bodies)
@@ -231,6 +247,12 @@ class Robot:
         object.__setattr__(self, "points", points)
         if self.tip and self.tip not in {p.name for p in points}:
             raise ModelError(f"robot {self.name!r}: tip {self.tip!r} is not one of its points")
+        actuators = tuple(self.actuators)
+        if actuators:
+            if len(actuators) != len(bodies):
+                raise ModelError(f"robot {self.name!r}: {len(actuators)} actuator names for {len(bodies)} joints")
+            _unique(self.name, "actuator", list(actuators))
+        object.__setattr__(self, "actuators", actuators)
 
     @property
     def n(self) -> int:
@@ -241,19 +263,92 @@ class Robot:
     def joint_names(self) -> tuple[str, ...]:
         return tuple(b.joint_name for b in self.bodies)
 
+    @property
+    def actuator_names(self) -> tuple[str, ...]:
+        """Names of the actuator outputs, in joint order: ``actuators`` if given, else the joint names."""
+        return self.actuators or self.joint_names
+
     def point(self, name: str) -> BodyPoint:
-        for p in self.points:
-            if p.name == name:
-                return p
-        valid = ", ".join(p.name for p in self.points) or "none"
-        raise KeyError(f"robot {self.name!r} has no point {name!r}; its points: {valid}")
+        """A point by name (see :func:`find_point`); raises :class:`PointError`."""
+        return find_point(self, name)
 
     @property
     def tip_point(self) -> BodyPoint:
         """The end-effector point: ``tip`` if set, else the origin of the last body."""
-        if self.tip:
-            return self.point(self.tip)
-        return BodyPoint("tip", self.n - 1, np.zeros(3))
+        return find_point(self, None)
+
+
+_ORIGIN = re.compile(r"O(\d+)")
+
+
+def find_point(robot: Robot, point: BodyPoint | str | None = None) -> BodyPoint:
+    """A point of ``robot``: one of its named points, ``"O<k>"`` for the origin of body k (1-based,
+    the paper's O_k), a :class:`BodyPoint` as given, or the robot's tip for None or ``""``.
+
+    This is the one lookup of points by name; every function that takes a point calls it.
+
+    Raises
+    ------
+    PointError
+        For a name the robot does not have; the message lists the names it has.
+
+    Examples
+    --------
+    >>> from serialdyn.robots import ttr_robot
+    >>> find_point(ttr_robot(), "G").body
+    2
+    >>> find_point(ttr_robot(), "O2").name
+    'O2'
+    >>> find_point(ttr_robot(), "X")
+    Traceback (most recent call last):
+    ...
+    serialdyn.model.PointError: robot 'ttr' has no point 'X'; expected one of G, O1..O3
+    """
+    if isinstance(point, BodyPoint):
+        return point
+    if point is None or point == "":
+        if robot.tip:
+            return find_point(robot, robot.tip)
+        return BodyPoint("tip", robot.n - 1, np.zeros(3))
+    for p in robot.points:
+        if p.name == point:
+            return p
+    m = _ORIGIN.fullmatch(str(point))
+    if m and 1 <= int(m.group(1)) <= robot.n:
+        return BodyPoint(str(point), int(m.group(1)) - 1, np.zeros(3))
+    valid = ", ".join([*sorted(p.name for p in robot.points), f"O1..O{robot.n}"])
+    raise PointError(f"robot {robot.name!r} has no point {point!r}; expected one of {valid}")
+
+
+class JointUnits(NamedTuple):
+    """Units of a robot's joint variables and of its actuator outputs, one entry per joint."""
+
+    position: tuple[str, ...]
+    """``m`` for a prismatic joint, ``rad`` for a revolute one."""
+    force: tuple[str, ...]
+    """``N`` for a prismatic joint, ``N m`` for a revolute one."""
+
+    def rate(self, order: int = 1) -> tuple[str, ...]:
+        """Units of the joint rates (``order`` 1: m/s, rad/s) or accelerations (2: m/s^2, rad/s^2)."""
+        suffix = {0: "", 1: "/s", 2: "/s^2"}[order]
+        return tuple(u + suffix for u in self.position)
+
+
+def joint_units(robot: Robot) -> JointUnits:
+    """Units of the joint variables and of the generalised forces of ``robot``, SI.
+
+    The one place that turns joint types into units; tables, summaries and messages read it.
+
+    Examples
+    --------
+    >>> from serialdyn.robots import ttr_robot
+    >>> joint_units(ttr_robot())
+    JointUnits(position=('m', 'm', 'rad'), force=('N', 'N', 'N m'))
+    >>> joint_units(ttr_robot()).rate(2)
+    ('m/s^2', 'm/s^2', 'rad/s^2')
+    """
+    prismatic = [b.joint is JointType.PRISMATIC for b in robot.bodies]
+    return JointUnits(tuple("m" if p else "rad" for p in prismatic), tuple("N" if p else "N m" for p in prismatic))
 
 
 def _unique(robot: str, kind: str, names: list[str]) -> None:

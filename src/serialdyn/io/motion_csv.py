@@ -1,4 +1,9 @@
-"""Joint motions from CSV: ``t, q1..qn, dq1..dqn, ddq1..ddqn`` with a header row."""
+"""Joint motions and forces as CSV, with the column names and units of ``docs/formats.md``.
+
+A header cell is a name and its unit in brackets: ``t [s]``, ``lambda10 [m]``, ``dphi32 [rad/s]``,
+``ddphi32 [rad/s^2]``, ``f10 [N]``, ``m32 [N m]``. Joint columns take the robot's joint names
+(``q1`` for the generic first joint is read too), force columns its actuator names.
+"""
 
 from __future__ import annotations
 
@@ -10,10 +15,37 @@ from pathlib import Path
 import numpy as np
 
 from serialdyn.io.errors import DescriptionError
-from serialdyn.model import Robot
+from serialdyn.model import Robot, joint_units
 from serialdyn.motion import Motion
 
 _UNIT = re.compile(r"\s*[\[(].*[\])]\s*$")
+
+
+def joint_header(robot: Robot) -> list[str]:
+    """Header cells of the joint values, rates and accelerations of ``robot``, with units.
+
+    Examples
+    --------
+    >>> from serialdyn.robots import ttr_robot
+    >>> joint_header(ttr_robot())[2:5]
+    ['phi32 [rad]', 'dlambda10 [m/s]', 'dlambda21 [m/s]']
+    """
+    units = joint_units(robot)
+    return [f"{prefix}{name} [{unit}]" for prefix, order in (("", 0), ("d", 1), ("dd", 2))
+            for name, unit in zip(robot.joint_names, units.rate(order), strict=True)]
+
+
+def force_header(robot: Robot) -> list[str]:
+    """Header cells of the actuator forces and torques of ``robot``, named by its actuators, with units.
+
+    Examples
+    --------
+    >>> from serialdyn.robots import ttr_robot
+    >>> force_header(ttr_robot())
+    ['f10 [N]', 'f21 [N]', 'm32 [N m]']
+    """
+    units = joint_units(robot).force
+    return [f"{name} [{unit}]" for name, unit in zip(robot.actuator_names, units, strict=True)]
 
 
 def motion_columns(robot: Robot) -> list[str]:

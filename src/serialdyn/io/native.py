@@ -30,9 +30,16 @@ def load_native(path: str | Path, text: str, source: T.Source | None = None) -> 
     top.finish()
 
     bodies = []
+    actuators = []
     tables = T.array_of_tables(source, source.data, "body", "body")
     for table in tables:
-        bodies.append(_body(table))
+        body, actuator = _body(table)
+        bodies.append(body)
+        actuators.append(actuator)
+    if any(actuators):
+        # A body without an actuator name keeps its joint's name.
+        actuators = [a or b.joint_name for a, b in zip(actuators, bodies, strict=True)]
+        _unique(tables, actuators, "actuator", "actuator name")
     _unique(tables, [b.name for b in bodies], "name", "body name")
     _unique(tables, [b.joint_name for b in bodies], "joint_name", "joint name")
     index = {b.name: k for k, b in enumerate(bodies)}
@@ -54,7 +61,7 @@ def load_native(path: str | Path, text: str, source: T.Source | None = None) -> 
         raise top.error("tip", f"no [[point]] named {tip!r}; points: {valid}")
 
     return make_robot(lambda what: source.error((), None, what), name=name, bodies=tuple(bodies), gravity=gravity,
-                      points=tuple(points), tip=tip)
+                      points=tuple(points), tip=tip, actuators=tuple(actuators) if any(actuators) else ())
 
 
 def _unique(tables: list[T.Table], names: list[str], key: str, what: str) -> None:
@@ -70,6 +77,7 @@ def _body(table: T.Table):
     table.element = f"{table.element} ({name!r})"
     joint = JointType(table.get("joint", T.choice(*(j.value for j in JointType)), required=True))
     joint_name = table.get("joint_name", T.string, default=f"q_{name}")
+    actuator = table.get("actuator", T.string, default="")
     rotation = table.get("rotation", T.rotation, default=np.eye(3))
     offset = table.get("offset", T.vec3, default=np.zeros(3))
     mass = table.get("mass", T.number, required=True)
@@ -84,4 +92,4 @@ def _body(table: T.Table):
 
     return make_body(err, name=name, joint=joint, rotation=rotation, offset=offset, mass=mass, com=com,
                      inertia=inertia, joint_name=joint_name,
-                     **{k: v for k, v in limits.items() if v is not None})
+                     **{k: v for k, v in limits.items() if v is not None}), actuator

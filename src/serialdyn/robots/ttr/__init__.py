@@ -156,7 +156,8 @@ def ttr_robot(params: TTRParameters | None = None) -> Robot:
         BodyPoint("G", 2, np.array([0.0, -p.l3, 0.0])),
         BodyPoint("C", 2, np.array([0.0, -p.l3 / 2.0, 0.0])),
     )
-    return Robot("ttr", bodies, gravity=np.array([0.0, 0.0, -p.g]), points=points, tip="G")
+    return Robot("ttr", bodies, gravity=np.array([0.0, 0.0, -p.g]), points=points, tip="G",
+                 actuators=FORCE_NAMES)
 
 
 SAMPLES_PER_SECOND = 100

@@ -1,0 +1,285 @@
+"""The weld pipeline: seam file -> path -> inverse kinematics -> inverse dynamics -> diagnostics.
+
+:func:`weld` follows a seam (``docs/welding.md``) with any robot: the tool path with its weave
+(``serialdyn.motion.weaving``), the joint motion by inverse kinematics (the closed form of eq. 9
+where the robot offers it, numerical otherwise), the actuator forces by inverse dynamics
+(eq. 20-21), the actuator sizing, the joint limits, the manipulability of the task and tip
+Jacobians, and the one-sided limits of every quantity at every breakpoint of the weld.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from serialdyn.diagnostics import Channel, Continuity, continuity, joint_limits, manipulability, weld_events
+from serialdyn.dynamics import Method, inverse_dynamics
+from serialdyn.ik import (
+    IKSolution,
+    NumericalIK,
+    PointTarget,
+    add_joint_weave,
+    check_limits,
+    task_jacobian,
+    ttr_geometry,
+    ttr_inverse_kinematics,
+)
+from serialdyn.io import load_robot
+from serialdyn.jacobians import point_jacobian_0
+from serialdyn.kinematics import point_kinematics
+from serialdyn.model import BodyPoint, Robot, find_point, joint_units
+from serialdyn.motion.core import Motion
+from serialdyn.motion.seamfile import WeldSpec, load_weld
+from serialdyn.motion.timelaws import sample_times
+from serialdyn.motion.weaving import WeaveError, WeaveMode, WeldPath, weld_path
+from serialdyn.sizing import actuator_sizing
+from serialdyn.weld.result import WeldResult
+
+TTR_POINT = "O3"
+"""The TTR robot's seam is the path of O3 (eq. 8-9); the electrode tip G weaves with phi32."""
+
+TCP = "TCP"
+"""Name of the tool centre point: the tracked point moved by the seam file's tool ``offset``."""
+
+IK_CHOICES = ("auto", "closed-form", "numerical")
+"""Inverse-kinematics choices: the closed form where the robot offers it (``auto``), or one of them."""
+
+
+class WeldError(ValueError):
+    """A weld that cannot be set up as asked: a weave joint the robot does not have, a closed form
+    asked where none applies, a weave the seam cannot carry. The message says what to change."""
+
+
+def joint_index(robot: Robot, joint: str | int) -> int:
+    """The 0-based index of a joint given by name or 1-based index.
+
+    Examples
+    --------
+    >>> from serialdyn.robots import ttr_robot
+    >>> joint_index(ttr_robot(), "phi32"), joint_index(ttr_robot(), 2), joint_index(ttr_robot(), "1")
+    (2, 1, 0)
+    """
+    if isinstance(joint, str) and joint in robot.joint_names:
+        return robot.joint_names.index(joint)
+    try:
+        k = int(joint)
+    except (TypeError, ValueError):
+        k = None
+    if k is not None and not isinstance(joint, bool) and 1 <= k <= robot.n and str(joint).strip() == str(k):
+        return k - 1
+    raise WeldError(f"weave joint {joint!r}: expected one of {', '.join(robot.joint_names)} or 1..{robot.n}")
+
+
+def tool_point(robot: Robot, spec: WeldSpec, point: str | BodyPoint | None = None) -> BodyPoint:
+    """The point that follows the seam: ``point``, else the seam file's ``[tool] point``, else O3 for
+    the TTR robot and the robot's tip otherwise; moved by the seam file's tool ``offset``.
+
+    Raises :class:`serialdyn.model.PointError` for a point the robot does not have.
+    """
+    name = point or spec.tool.point or (TTR_POINT if ttr_geometry(robot) is not None else None)
+    base = find_point(robot, name)
+    if not np.any(spec.tool.offset):
+        return base
+    return BodyPoint(TCP, base.body, base.position + spec.tool.offset)
+
+
+@dataclass(frozen=True)
+class _Solver:
+    """The inverse kinematics of one robot and tool: along a whole path, and at isolated instants
+    from a guess (for the one-sided limits at breakpoints)."""
+
+    solve: Callable[[PointTarget], IKSolution]
+    at: Callable[[PointTarget, np.ndarray], Motion]
+
+
+def _solver(robot: Robot, spec: WeldSpec, pt: BodyPoint, ik: str) -> _Solver:
+    if ik not in IK_CHOICES:
+        raise WeldError(f"ik={ik!r}: expected one of {', '.join(IK_CHOICES)}")
+    ttr = ttr_geometry(robot)
+    orientation = spec.tool.orientation is not None
+    closed = ttr is not None and pt.body == 2 and not np.any(pt.position) and not orientation and ik != "numerical"
+    if ik == "closed-form" and not closed:
+        raise WeldError("ik='closed-form': the closed form (eq. 9) is for the TTR robot following O3 without a "
+                        "held orientation")
+    if closed:
+        def solve(target: PointTarget) -> IKSolution:
+            return ttr_inverse_kinematics(ttr, target, robot)
+
+        return _Solver(solve, lambda target, guess: solve(target).motion)
+    try:
+        numerical = NumericalIK(robot, pt, initial=spec.tool.initial, orientation=orientation)
+    except ValueError as exc:
+        raise WeldError(str(exc)) from None
+    return _Solver(numerical.solve, numerical.at)
+
+
+@dataclass(frozen=True)
+class _Track:
+    """The tool path of one weld at any instants, and the IK that follows it."""
+
+    spec: WeldSpec
+    solver: _Solver
+    weave_joint: int | None
+
+    def path(self, times: np.ndarray, side: str = "right") -> WeldPath:
+        weave = self.spec.weave
+        mode = weave.mode if weave is not None else WeaveMode.GEOMETRIC
+        try:
+            return weld_path(self.spec.seam, self.spec.law, times, weave.weave if weave else None, mode,
+                             self.spec.tool.z_axis, side)
+        except WeaveError as exc:
+            raise WeldError(f"{self.spec.source}: {exc}") from None
+
+    def target(self, p: WeldPath) -> PointTarget:
+        return PointTarget(p.t, p.tool.position, p.tool.velocity, p.tool.acceleration, self.spec.tool.orientation)
+
+    def state(self, p: WeldPath, guess: np.ndarray) -> Motion:
+        """The joint state at the instants of ``p``, with the joint weave added."""
+        state = self.solver.at(self.target(p), guess)
+        return state if self.weave_joint is None else add_joint_weave(state, self.weave_joint, p.joint_weave)
+
+
+def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str | BodyPoint | None = None,
+         ik: str = "auto", method: Method | str = Method.VIRTUAL_POWERS, weave: Mapping | None = None,
+         time: Mapping | None = None, tool: Mapping | None = None) -> WeldResult:
+    """Follow a seam with a robot and size its actuators.
+
+    Parameters
+    ----------
+    robot : Robot, str or path
+        A robot, or a description for :func:`serialdyn.io.load_robot` (a built-in name such as
+        ``"ttr"``, or a TOML, URDF or DH file).
+    seam : WeldSpec, str or path
+        A parsed seam file, or the path of one (``docs/welding.md``).
+    point : str or BodyPoint, optional
+        The point that follows the seam (a robot point or ``"O<k>"``); default the seam file's, else
+        O3 for the TTR robot and the robot's tip otherwise.
+    ik : {"auto", "closed-form", "numerical"}
+        ``auto`` takes the robot's closed form (eq. 9) where it applies.
+    method : Method or str
+        Inverse-dynamics method (default virtual powers, eq. 20-21).
+    weave, time, tool : mapping, optional
+        Values that replace the seam file's ``[weave]``, ``[time]`` and ``[tool]`` keys, in the
+        file's names and SI units (``weave={"pattern": "zigzag", "width": 0.004}``,
+        ``time={"speed": 0.01}``); ``None`` removes a key. Only with a seam file's path: change a
+        parsed :class:`WeldSpec` with :func:`dataclasses.replace`.
+
+    Returns
+    -------
+    WeldResult
+        Motion, forces, sizing, continuity, limits and manipulability over the N samples.
+
+    Raises
+    ------
+    serialdyn.motion.seamfile.SeamFileError
+        A seam file (or an override) that cannot be used, with its file and line.
+    serialdyn.ik.IKError
+        Where the robot cannot follow the seam (unreachable, joint limit, singular, jump).
+    WeldError, serialdyn.model.PointError
+        A weave joint, a tracked point or an IK choice the robot does not offer.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> result = weld("ttr", "examples/seams/ttr_line.toml")
+    >>> result.motion.q.shape == (result.motion.samples, 3)
+    True
+    >>> result.robot.actuator_names
+    ('f10', 'f21', 'm32')
+    """
+    robot = robot if isinstance(robot, Robot) else load_robot(robot)
+    overrides = {name: {k: (v, f"{name}[{k!r}]") for k, v in values.items()}
+                 for name, values in (("weave", weave), ("time", time), ("tool", tool)) if values}
+    if isinstance(seam, WeldSpec):
+        if overrides:
+            raise WeldError("weave, time and tool overrides apply to a seam file's path; change a parsed WeldSpec "
+                            "with dataclasses.replace")
+        spec = seam
+    else:
+        spec = load_weld(seam, overrides)
+    j_weave = None
+    if spec.weave is not None and spec.weave.mode is WeaveMode.JOINT:
+        j_weave = joint_index(robot, spec.weave.joint)
+    t = sample_times(spec.law.duration, spec.sample_rate)
+    track = _Track(spec, _solver(robot, spec, tool_point(robot, spec, point), ik), j_weave)
+    path = track.path(t)
+    target = track.target(path)
+    solution = track.solver.solve(target)
+    motion = solution.motion if j_weave is None else add_joint_weave(solution.motion, j_weave, path.joint_weave)
+    check_limits(robot, motion, target.position)
+    forces = inverse_dynamics(robot, motion, method)
+    cont = weld_continuity(robot, track, ik_motion=solution.motion, motion=motion, forces=forces.Q, path=path,
+                           method=method)
+    jac = task_jacobian(robot, solution.point, motion.q, solution.active, spec.tool.orientation is not None)
+    return WeldResult(
+        robot=robot, spec=spec, path=path, ik=solution, weave_joint=j_weave, motion=motion,
+        tracked=point_kinematics(robot, motion, solution.point), tip=point_kinematics(robot, motion),
+        forces=forces, sizing=actuator_sizing(forces, motion), continuity=cont,
+        limits=joint_limits(robot, motion, forces.Q), task=manipulability(jac, t),
+        tip_jacobian=manipulability(point_jacobian_0(robot, motion)[:, :3], t),
+    )
+
+
+def weld_continuity(robot: Robot, track: _Track, *, ik_motion: Motion, motion: Motion, forces: np.ndarray,
+                    path: WeldPath, method: Method | str) -> Continuity:
+    """One-sided limits at every event of the tool path, the weave, the joints and the forces.
+
+    ``ik_motion`` is the IK's motion (before a joint weave is added), from which Newton starts at
+    each event; ``motion`` and ``forces`` (N, n) are the weld's, which scale the steps.
+    """
+    spec = track.spec
+    events = weld_events(spec.seam, spec.law, spec.weave.weave if spec.weave else None)
+    te = np.array([e.t for e in events])
+    i = np.clip(np.searchsorted(ik_motion.t, te), 0, ik_motion.samples - 1)
+    dt = (te - ik_motion.t[i])[:, None]
+    guess = ik_motion.q[i] + ik_motion.dq[i] * dt + 0.5 * ik_motion.ddq[i] * dt**2
+    sides = {}
+    for side in ("left", "right"):
+        p = track.path(te, side)
+        m = track.state(p, guess)
+        w = p.joint_weave if p.joint_weave is not None else p.across
+        sides[side] = {
+            "tool point": [p.tool.position.copy(), p.tool.velocity.copy(), p.tool.acceleration.copy()],
+            "seam point": [p.seam.position.copy(), p.seam.velocity.copy(), p.seam.acceleration.copy()],
+            "joints": [m.q.copy(), m.dq.copy(), m.ddq.copy()],
+            "weave": [w.value.copy(), w.rate.copy(), w.acceleration.copy()],
+        }
+    # Before the start and after the end the robot is at rest where the weld begins and ends.
+    for e, ev in enumerate(events):
+        rest, moving = {"start": ("left", "right"), "end": ("right", "left")}.get(ev.kind, (None, None))
+        if rest is None:
+            continue
+        for channel, values in sides[rest].items():
+            values[0][e] = sides[moving][channel][0][e]
+            values[1][e] = 0.0
+            values[2][e] = 0.0
+    left, right = sides["left"], sides["right"]
+    fl = inverse_dynamics(robot, Motion(te, *left["joints"]), method).Q
+    fr = inverse_dynamics(robot, Motion(te, *right["joints"]), method).Q
+    units = joint_units(robot)
+    xyz = ("x", "y", "z")
+
+    def scale(arrays) -> tuple[np.ndarray, ...]:
+        return tuple(np.abs(a).max(axis=0) for a in arrays)
+
+    j_weave = track.weave_joint
+    wu = "m" if j_weave is None else units.position[j_weave]
+    weave_all = path.joint_weave if path.joint_weave is not None else path.across
+    lengths = (("m",) * 3, ("m/s",) * 3, ("m/s^2",) * 3)
+    channels = [
+        Channel("tool point", xyz, lengths, tuple(left["tool point"]), tuple(right["tool point"]),
+                scale((path.tool.position, path.tool.velocity, path.tool.acceleration))),
+        Channel("seam point", xyz, lengths, tuple(left["seam point"]), tuple(right["seam point"]),
+                scale((path.seam.position, path.seam.velocity, path.seam.acceleration))),
+        Channel("joints", robot.joint_names, (units.position, units.rate(1), units.rate(2)),
+                tuple(left["joints"]), tuple(right["joints"]), scale((motion.q, motion.dq, motion.ddq))),
+        Channel("forces", robot.actuator_names, (units.force,), (fl,), (fr,), (np.abs(forces).max(axis=0),)),
+        Channel("weave", ("weave",), ((wu,), (f"{wu}/s",), (f"{wu}/s^2",)),
+                tuple(a[:, None] for a in left["weave"]), tuple(a[:, None] for a in right["weave"]),
+                tuple(np.atleast_1d(np.abs(a).max()) for a in (weave_all.value, weave_all.rate,
+                                                               weave_all.acceleration))),
+    ]
+    return continuity(events, channels)
