@@ -1,0 +1,71 @@
+"""The cost of one control tick from Python: ``serialdyn.dynamics.inverse_dynamics(robot, q, dq, ddq)``
+for one state beside ``pinocchio.rnea(model, data, q, v, a)``, for the TTR robot and UR5.
+
+``python -m benchmarks.single_state`` prints the table; ``benchmarks.run`` adds it to its report.
+The two calls are timed in alternation, best of several repeats each, so that the load of the
+machine falls on both alike; the forces of both are compared on the same states.
+"""
+
+from __future__ import annotations
+
+import sys
+import timeit
+
+import numpy as np
+
+from benchmarks import models
+from serialdyn.dynamics import inverse_dynamics
+from serialdyn.robots.ttr import ttr_robot
+
+AGREEMENT_RTOL = 1e-10
+"""Largest relative difference accepted between our forces and Pinocchio's on the timed states."""
+
+
+def _states(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    return rng.uniform(-1, 1, n), rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+
+
+def measure(robot, calls: int, repeats: int, seed: int = 0) -> dict:
+    """Seconds per call of ours and of ``pin.rnea`` for one state of ``robot``, and their agreement."""
+    import pinocchio as pin
+
+    model = models.pinocchio_model(robot)
+    data = model.createData()
+    q, dq, ddq = _states(robot.n, np.random.default_rng(seed))
+    ours = inverse_dynamics(robot, q, dq, ddq)
+    theirs = np.array(pin.rnea(model, data, q, dq, ddq))
+    rel = float(np.abs(ours - theirs).max() / max(np.abs(theirs).max(), 1e-300))
+    best = {"serialdyn": np.inf, "pinocchio": np.inf}
+    calls_of = {"serialdyn": lambda: inverse_dynamics(robot, q, dq, ddq),
+                "pinocchio": lambda: pin.rnea(model, data, q, dq, ddq)}
+    for _ in range(repeats):
+        for name, call in calls_of.items():
+            best[name] = min(best[name], timeit.timeit(call, number=calls) / calls)
+    return {"robot": robot.name, "n": robot.n, "serialdyn_s": best["serialdyn"], "pinocchio_s": best["pinocchio"],
+            "ratio": best["serialdyn"] / best["pinocchio"], "rel_diff": rel, "agree": rel <= AGREEMENT_RTOL}
+
+
+def run(quick: bool = False) -> list[dict]:
+    """The TTR robot and UR5: one call each, ours beside Pinocchio's."""
+    calls, repeats = (500, 3) if quick else (5000, 7)
+    return [measure(robot, calls, repeats) for robot in (ttr_robot(), models.ur5())]
+
+
+def markdown(rows: list[dict]) -> str:
+    lines = ["## One state from Python: `inverse_dynamics(robot, q, dq, ddq)` beside `pinocchio.rnea`", "",
+             "| robot | n | serialdyn [us] | pinocchio [us] | ratio | max rel. difference |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['robot']} | {r['n']} | {r['serialdyn_s'] * 1e6:.2f} | {r['pinocchio_s'] * 1e6:.2f} "
+                     f"| {r['ratio']:.2f} | {r['rel_diff']:.1e}{'' if r['agree'] else ' (DISAGREE)'} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    rows = run(quick="--quick" in (argv if argv is not None else sys.argv[1:]))
+    print(markdown(rows), end="")
+    return 0 if all(r["agree"] for r in rows) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
