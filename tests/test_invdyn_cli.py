@@ -14,7 +14,7 @@ from serialdyn.dynamics import METHODS
 from serialdyn.io.motion_csv import motion_columns
 from serialdyn.motion import Motion
 from serialdyn.robots.ttr import JOINT_NAMES, TTRParameters, ttr_closed_form_forces, ttr_motion, ttr_robot
-from tests.helpers import RTOL_METHODS, assert_rel_close
+from tests.helpers import RTOL_METHODS, RTOL_ROUNDING, assert_rel_close
 from tests.test_io_urdf import UR5, pinocchio_forces, random_motion, robot_data
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -48,7 +48,7 @@ def test_ttr_forces_match_the_closed_form(run, tmp_path, method):
     out = tmp_path / "forces.csv"
     assert run("invdyn", "ttr", "--motion", motion_csv, "--method", method, "--out", out) == 0
     header, table = read_forces(out)
-    assert header == ["t", "Q1", "Q2", "Q3"]
+    assert header == ["t [s]", "f10 [N]", "f21 [N]", "m32 [N m]"]
     assert np.array_equal(table[:, 0], motion.t)
     assert_rel_close(table[:, 1:], ttr_closed_form_forces(TTRParameters(), motion).Q, RTOL_METHODS, "TTR forces")
 
@@ -149,3 +149,35 @@ def test_unknown_method_is_refused_with_the_choices(run, tmp_path, capsys):
         run("invdyn", "ttr", "--motion", tmp_path / "m.csv", "--out", tmp_path / "f.csv", "--method", "magic")
     assert info.value.code == 2
     assert "virtual-powers" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("samples", [41, 3])
+def test_invdyn_reads_the_table_ttr_writes_and_gives_its_forces(run, tmp_path, samples):
+    assert run("ttr", "--out", tmp_path / "ttr", "--samples", samples) == 0
+    out = tmp_path / "forces.csv"
+    assert run("invdyn", "ttr", "--motion", tmp_path / "ttr" / "ttr.csv", "--out", out) == 0
+    header, forces = read_forces(out)
+    ttr_header, ttr_table = read_forces(tmp_path / "ttr" / "ttr.csv")
+    columns = [ttr_header.index(name) for name in header]
+    assert header == ["t [s]", "f10 [N]", "f21 [N]", "m32 [N m]"]
+    assert_rel_close(forces, ttr_table[:, columns], RTOL_ROUNDING, "invdyn of ttr.csv vs ttr's forces")
+
+
+def test_invdyn_reads_the_joints_weld_writes_and_gives_its_forces(run, tmp_path):
+    seam = ROOT / "examples" / "seams" / "ttr_line.toml"
+    assert run("weld", "ttr", "--seam", seam, "--out", tmp_path / "weld", "--no-figures") == 0
+    out = tmp_path / "forces.csv"
+    assert run("invdyn", "ttr", "--motion", tmp_path / "weld" / "joints.csv", "--out", out) == 0
+    header, forces = read_forces(out)
+    weld_header, weld_forces = read_forces(tmp_path / "weld" / "forces.csv")
+    assert weld_header[:4] == header
+    assert_rel_close(forces, weld_forces[:, :4], RTOL_ROUNDING, "invdyn of joints.csv vs weld's forces")
+
+
+def test_a_wide_table_without_a_joint_column_names_what_is_missing(run, tmp_path, capsys):
+    table = tmp_path / "wide.csv"
+    table.write_text("t,lambda10,lambda21,phi32,dlambda10,dlambda21,dphi32,ddlambda10,ddlambda21,x,y\n"
+                     + "0,0,0,0,0,0,0,0,0,0,0\n")
+    assert run("invdyn", "ttr", "--motion", table, "--out", tmp_path / "f.csv") == 2
+    assert "(missing: ddphi32 or ddq3)" in capsys.readouterr().err
+    assert not (tmp_path / "f.csv").exists()

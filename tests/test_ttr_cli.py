@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from serialdyn.cli import main
-from serialdyn.commands.ttr import CSV_COLUMNS
 from serialdyn.robots.ttr import TTRParameters, ttr_closed_form_forces, ttr_motion
+from serialdyn.robots.ttr.case import TTRCase, paper_case
 from tests.helpers import RTOL_ROUNDING, assert_rel_close
 
 REQUIRED = ("t, lambda10, lambda21, phi32, dlambda10, dlambda21, dphi32, ddlambda10, ddlambda21, ddphi32, "
@@ -16,9 +16,10 @@ FILES = {"ttr.csv", "summary.md", *(f"{n}.{x}" for n in ("f10", "f21", "m32", "f
 
 
 def read_table(path):
+    """The header's names without their units, and the rows."""
     with open(path, newline="") as fh:
         rows = list(csv.reader(fh))
-    return rows[0], np.array(rows[1:], dtype=float)
+    return [c.split(" [")[0] for c in rows[0]], np.array(rows[1:], dtype=float)
 
 
 def test_default_case_writes_table_figures_and_summary(tmp_path, capsys):
@@ -26,7 +27,8 @@ def test_default_case_writes_table_figures_and_summary(tmp_path, capsys):
     assert main(["ttr", "--out", str(out), "--samples", "41"]) == 0
     assert {p.name for p in out.iterdir()} == FILES
     header, data = read_table(out / "ttr.csv")
-    assert header[: len(REQUIRED)] == REQUIRED and tuple(header) == CSV_COLUMNS
+    assert header[: len(REQUIRED)] == REQUIRED
+    assert (out / "ttr.csv").read_text().splitlines()[0] == ",".join(paper_case(samples=2).columns())
     t = data[:, 0]
     assert t[0] == 0 and t[-1] == 8.0 and np.allclose(np.diff(t), 0.2, rtol=1e-12)
     motion = ttr_motion(TTRParameters(), samples=41)
@@ -87,18 +89,16 @@ def test_unwritable_folder_is_a_clear_error(tmp_path, capsys):
 
 
 def test_failed_write_leaves_the_folder_as_it_was(tmp_path, monkeypatch):
-    from serialdyn.commands import ttr as command
-
     out = tmp_path / "out"
     out.mkdir()
     (out / "keep.txt").write_text("old")
 
-    def broken(case):
+    def broken(case, figures=True):
         files = {"ttr.csv": b"x"}
         files["sub/none.png"] = b"y"
         return files
 
-    monkeypatch.setattr(command, "render", broken)
+    monkeypatch.setattr(TTRCase, "files", broken)
     assert main(["ttr", "--out", str(out), "--samples", "5"]) == 2
     assert sorted(p.name for p in out.iterdir()) == ["keep.txt"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
@@ -116,10 +116,9 @@ def test_python_module_entry_point(tmp_path):
 
 def test_figures_are_the_same_drawn_in_parallel_or_not(monkeypatch):
     from serialdyn import parallel
-    from serialdyn.commands import ttr as command
     from serialdyn.robots.ttr import Span
 
-    case = command.compute(TTRParameters(), Span.QUARTER, True, 41)
-    forked = command.render(case)
+    case = paper_case(TTRParameters(), Span.QUARTER, True, 41)
+    forked = case.files()
     monkeypatch.setattr(parallel, "cpu_count", lambda: 1)
-    assert command.render(case) == forked
+    assert case.files() == forked

@@ -773,7 +773,7 @@ def generated_inverse_dynamics(robot: Robot, motion: Motion, backend: str = "num
         i, j = (int(x) for x in np.argwhere(bad)[0])
         raise FloatingPointError(f"{robot.name}: non-finite force for joint {robot.joint_names[j]!r} at sample {i} "
                                  f"(t = {motion.t[i]!r} s) from finite inputs")
-    return JointForces(motion.t, q, Method.GENERATED.value, robot.joint_names)
+    return JointForces.of(robot, motion.t, q, Method.GENERATED.value)
 
 
 def ttr_time_kernel(params: TTRParameters | None = None, weaving: bool = True,

@@ -302,7 +302,7 @@ def find_point(robot: Robot, point: BodyPoint | str | None = None) -> BodyPoint:
     >>> find_point(ttr_robot(), "X")
     Traceback (most recent call last):
     ...
-    serialdyn.model.PointError: robot 'ttr' has no point 'X'; expected one of G, O1..O3
+    serialdyn.model.PointError: robot 'ttr' has no point 'X'; expected one of C, G, O1..O3
     """
     if isinstance(point, BodyPoint):
         return point

@@ -5,14 +5,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
 from serialdyn.cli import CommandError
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.dynamics import METHODS, Method, inverse_dynamics
 from serialdyn.io import DescriptionError
 from serialdyn.io.motion_csv import read_motion_csv
-from serialdyn.io.output import OutputError, csv_bytes, write_file
+from serialdyn.io.output import OutputError
 from serialdyn.motion import MotionError
 
 
@@ -22,8 +20,10 @@ def register(subparsers) -> None:
         help="actuator forces and torques along a joint motion (inverse dynamics)",
         description="Inverse dynamics of a serial robot along a sampled joint motion. MOTION.csv has a header "
                     "row 't, q1..qn, dq1..dqn, ddq1..ddqn' (or the robot's joint names: 't, phi32, dphi32, "
-                    "ddphi32'), SI units; OUT.csv gets 't, Q1..Qn' in the joint order of the description "
-                    "(N for prismatic joints, N m for revolute joints).",
+                    "ddphi32'), SI units; a wider table, such as the ttr.csv of 'serialdyn ttr' or the "
+                    "joints.csv of 'serialdyn weld', is read by its column names. OUT.csv gets 't [s]' and the "
+                    "robot's actuators with their units ('f10 [N]', 'm32 [N m]'; a URDF robot's joint names), "
+                    "in the joint order of the description.",
     )
     add_robot_arguments(parser)
     parser.add_argument("--motion", required=True, type=Path, metavar="MOTION.csv", help="the joint motion")
@@ -43,9 +43,8 @@ def run(args: argparse.Namespace) -> int:
         forces = inverse_dynamics(robot, motion, args.method)
     except FloatingPointError as exc:
         raise CommandError(str(exc)) from None
-    columns = ["t"] + [f"Q{j + 1}" for j in range(robot.n)]
     try:
-        write_file(args.out, csv_bytes(columns, np.column_stack([forces.t, forces.Q])))
+        forces.write(args.out)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     except OSError as exc:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from enum import StrEnum
+from pathlib import Path
 
 import numpy as np
 
@@ -32,12 +33,72 @@ class JointForces:
         The method that computed Q (a :class:`Method` value).
     joint_names : tuple of str
         Names of the n joints, in the order of the columns of Q.
+    actuator_names : tuple of str
+        Names of the n actuator outputs (the robot's :attr:`~serialdyn.model.Robot.actuator_names`);
+        the joint names when not given.
+    units : tuple of str
+        Unit of each column, ``N`` or ``N m``; empty when not known.
     """
 
     t: np.ndarray
     Q: np.ndarray
     method: str
     joint_names: tuple[str, ...]
+    actuator_names: tuple[str, ...] = ()
+    units: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.actuator_names:
+            object.__setattr__(self, "actuator_names", tuple(self.joint_names))
+
+    @classmethod
+    def of(cls, robot, t: np.ndarray, Q: np.ndarray, method: str) -> JointForces:
+        """The forces ``Q`` (N, n) of ``robot`` at times ``t`` (N,), with its actuator names and units."""
+        from serialdyn.model import joint_units
+
+        return cls(t, Q, method, robot.joint_names, robot.actuator_names, joint_units(robot).force)
+
+    def _unit(self, j: int) -> str:
+        return self.units[j] if self.units else ""
+
+    def __repr__(self) -> str:
+        peaks = ", ".join(f"{name} {float(np.abs(self.Q[:, j]).max()):.4g}{' ' + self._unit(j) if self.units else ''}"
+                          for j, name in enumerate(self.actuator_names))
+        span = f"{float(self.t[0]):g}..{float(self.t[-1]):g} s" if self.t.size else "no samples"
+        return f"JointForces({self.method}, {self.Q.shape[0]} samples over {span}, peak |Q|: {peaks})"
+
+    def _repr_markdown_(self) -> str:
+        lines = [f"**Actuator forces** ({self.method}), {self.Q.shape[0]} samples over "
+                 f"{float(self.t[0]):g}..{float(self.t[-1]):g} s", "",
+                 "| actuator | unit | peak abs | mean |", "|---|---|---|---|"]
+        lines += [f"| {name} | {self._unit(j) or '-'} | {float(np.abs(self.Q[:, j]).max()):.6g} "
+                  f"| {float(self.Q[:, j].mean()):.6g} |" for j, name in enumerate(self.actuator_names)]
+        return "\n".join(lines) + "\n"
+
+    def columns(self) -> list[str]:
+        """The CSV header: ``t [s]`` and each actuator with its unit (``f10 [N]``, ``m32 [N m]``)."""
+        return ["t [s]", *(f"{name} [{self._unit(j)}]" if self.units else name
+                           for j, name in enumerate(self.actuator_names))]
+
+    def csv(self) -> bytes:
+        """The forces as CSV: :meth:`columns`, then one row per sample."""
+        from serialdyn.io.output import csv_bytes
+
+        return csv_bytes(self.columns(), np.column_stack([self.t, self.Q]))
+
+    def write(self, path: str | Path) -> Path:
+        """Write :meth:`csv` to the file ``path`` (replaced whole, or left as it was on failure)."""
+        from serialdyn.io.output import write_file
+
+        write_file(Path(path), self.csv())
+        return Path(path)
+
+    def plot(self) -> dict:
+        """``{"forces": matplotlib.figure.Figure}``: each actuator's force or torque over time."""
+        from serialdyn.weldplots import forces_figure
+
+        units = self.units or ("",) * len(self.actuator_names)
+        return {"forces": forces_figure(self.t, self.Q, self.actuator_names, units, f"actuator forces ({self.method})")}
 
 
 def check_finite(values: np.ndarray, joint_names: tuple[str, ...], t: np.ndarray, what: str) -> None:

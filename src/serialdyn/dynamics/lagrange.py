@@ -364,4 +364,4 @@ def lagrange(robot: Robot, motion: Motion) -> JointForces:
         mass, bias = model.terms(motion.q, motion.dq)
         out = np.einsum("nij,nj->ni", mass, motion.ddq) + bias
     check_finite(out, robot.joint_names, motion.t, f"{robot.name}: Lagrange force")
-    return JointForces(motion.t, out, Method.LAGRANGE.value, robot.joint_names)
+    return JointForces.of(robot, motion.t, out, Method.LAGRANGE.value)

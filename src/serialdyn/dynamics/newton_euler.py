@@ -189,5 +189,5 @@ def newton_euler(robot: Robot, motion: Motion) -> JointForces:
         # An overflow is reported by check_finite, with the joint and the sample.
         out = newton_euler_forces(robot, motion.q, motion.dq, motion.ddq)
     check_finite(out, robot.joint_names, motion.t, f"{robot.name}: Newton-Euler force")
-    return JointForces(motion.t, out, Method.NEWTON_EULER.value, robot.joint_names)
+    return JointForces.of(robot, motion.t, out, Method.NEWTON_EULER.value)
 

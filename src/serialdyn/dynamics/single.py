@@ -362,8 +362,11 @@ def inverse_dynamics_at(robot: Robot, q, dq, ddq) -> np.ndarray:
     --------
     >>> from serialdyn.dynamics import inverse_dynamics
     >>> from serialdyn.robots import ttr_robot
-    >>> inverse_dynamics(ttr_robot(), [0.1, 0.2, 0.3], [0, 0, 0], [0, 0, 0]).round(4)
-    array([ 0.    , 47.0907, -0.2286])
+    >>> inverse_dynamics(ttr_robot(), [0.1, 0.2, 0.3], [0, 0, 0], [1.0, 0, 0]).round(4)
+    array([7.5   , 0.    , 0.2187])
+
+    The 7.5 kg the first actuator carries, accelerated at 1 m/s^2, take f10 = 7.5 N; m32 holds the
+    arm against gravity.
     """
     if (_ONE is not None and type(q) is _ARRAY and type(dq) is _ARRAY and type(ddq) is _ARRAY
             and q.dtype is _FLOAT and dq.dtype is _FLOAT and ddq.dtype is _FLOAT and q.ndim == 1):
@@ -524,8 +527,8 @@ def tip_pose(robot: Robot, q, point: BodyPoint | str | None = None) -> np.ndarra
     --------
     >>> from serialdyn.dynamics import tip_pose
     >>> from serialdyn.robots import ttr_robot
-    >>> tip_pose(ttr_robot(), [0.1, 0.2, 0.0])[:3, 3].round(6)  # G below O3 by l3 when phi32 = 0
-    array([0.1, 0.2, 0.5])
+    >>> tip_pose(ttr_robot(), [0.1, 0.2, 0.0], "O3")[:3, 3].round(6)
+    array([0.1, 0.3, 1. ])
     """
     q = _state(robot, "q", q)
     pt = find_point(robot, point)
@@ -558,10 +561,10 @@ def jacobian(robot: Robot, q, point: BodyPoint | str | None = None) -> np.ndarra
     --------
     >>> from serialdyn.dynamics import jacobian
     >>> from serialdyn.robots import ttr_robot
-    >>> jacobian(ttr_robot(), [0.1, 0.2, 0.0], "O3")[:3].round(6)  # O3 moves with lambda10 along x0, lambda21 along y0
-    array([[ 1., -0.,  0.],
-           [ 0.,  1.,  0.],
-           [ 0.,  0.,  0.]])
+    >>> jacobian(ttr_robot(), [0.1, 0.2, 0.0], "O3")[:3].round(6)  # lambda10 moves O3 along x0, lambda21 along y0
+    array([[1., 0., 0.],
+           [0., 1., 0.],
+           [0., 0., 0.]])
     """
     q = _state(robot, "q", q)
     pt = find_point(robot, point)

@@ -166,4 +166,4 @@ def virtual_powers(robot: Robot, motion: Motion, chunk: int = DEFAULT_CHUNK, thr
 
     run_chunks(evaluate, starts, cpu_count() if threads is None else threads)
     check_finite(out, robot.joint_names, motion.t, f"{robot.name}: virtual-powers force")
-    return JointForces(motion.t, out, Method.VIRTUAL_POWERS.value, robot.joint_names)
+    return JointForces.of(robot, motion.t, out, Method.VIRTUAL_POWERS.value)

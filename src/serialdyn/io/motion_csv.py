@@ -66,16 +66,31 @@ def _accepted(robot: Robot) -> list[set[str]]:
 
 
 def read_motion_csv(path: str | Path, robot: Robot) -> Motion:
-    """Read a motion of ``robot`` from CSV.
+    r"""Read a motion of ``robot`` from CSV.
 
     Lines starting with ``#`` and blank lines are skipped. The first other line is the header;
-    every following line is one sample, in s and SI units (rad or m, and their rates).
+    every following line is one sample, in s and SI units (rad or m, and their rates). A header of
+    exactly ``1 + 3 n`` columns is read in order (``t, q1..qn, dq1..dqn, ddq1..ddqn`` or the joint
+    names); a wider table, such as the ``ttr.csv`` of ``serialdyn ttr`` or the ``joints.csv`` of
+    ``serialdyn weld``, is read by the names of its columns (``t``, ``lambda10``, ``dlambda10``,
+    ``ddlambda10``, ...; units in brackets are ignored) and its other columns are skipped.
 
     Raises
     ------
     DescriptionError
         With the line and column of a bad header, a short row, a non-numeric or non-finite cell,
         or a time that does not increase; a column count that does not match the robot says both.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "m.csv"
+    >>> robot = ttr_robot()
+    >>> rows = [["t [s]", *joint_header(robot), "f10 [N]"], ["0", "0.1", "0.2", *["0"] * 7, "7.5"]]
+    >>> _ = path.write_text("\n".join(",".join(r) for r in rows))
+    >>> read_motion_csv(path, robot).q
+    array([[0.1, 0.2, 0. ]])
     """
     try:
         text = Path(path).read_text(encoding="utf-8-sig")
@@ -86,9 +101,9 @@ def read_motion_csv(path: str | Path, robot: Robot) -> Motion:
     except OSError as exc:
         raise DescriptionError(f"cannot read: {exc.strerror}", file=path) from None
     generic = motion_columns(robot)
-    expected = len(generic)
     header: list[str] | None = None
     header_line = 0
+    picked: list[int] = []
     times: list[float] = []
     rows: list[list[float]] = []
     lines: list[int] = []
@@ -99,13 +114,14 @@ def read_motion_csv(path: str | Path, robot: Robot) -> Motion:
         cells = [c.strip() for c in next(csv.reader([line]))]
         if header is None:
             header, header_line = cells, number
-            _check_header(path, number, header, robot, generic)
+            picked = _pick_columns(path, number, header, robot, generic)
             continue
-        if len(cells) != expected:
-            raise DescriptionError(f"{len(cells)} cells, expected {expected} as in the header", file=path,
+        if len(cells) != len(header):
+            raise DescriptionError(f"{len(cells)} cells, expected {len(header)} as in the header", file=path,
                                    line=number)
         values = []
-        for column, cell in zip(header, cells, strict=True):
+        for i in picked:
+            column, cell = header[i], cells[i]
             try:
                 value = float(cell)
             except ValueError:
@@ -116,8 +132,9 @@ def read_motion_csv(path: str | Path, robot: Robot) -> Motion:
                                        element=f"column {column!r}")
             values.append(value)
         if times and not values[0] > times[-1]:
-            raise DescriptionError(f"time {cells[0]} s does not increase (the previous row, line {lines[-1]}, has "
-                                   f"t = {times[-1]!r} s)", file=path, line=number, element=f"column {header[0]!r}")
+            raise DescriptionError(f"time {cells[picked[0]]} s does not increase (the previous row, line "
+                                   f"{lines[-1]}, has t = {times[-1]!r} s)", file=path, line=number,
+                                   element=f"column {header[picked[0]]!r}")
         times.append(values[0])
         rows.append(values[1:])
         lines.append(number)
@@ -129,6 +146,34 @@ def read_motion_csv(path: str | Path, robot: Robot) -> Motion:
     data = np.array(rows)
     n = robot.n
     return Motion(np.array(times), data[:, :n], data[:, n:2 * n], data[:, 2 * n:])
+
+
+def _pick_columns(path, number: int, header: list[str], robot: Robot, generic: list[str]) -> list[int]:
+    """The header's columns of t, q, dq and ddq, in that order: all of them, in order, for a header
+    of ``1 + 3 n`` columns; found by name in a wider one."""
+    expected = len(generic)
+    if len(header) == expected:
+        _check_header(path, number, header, robot, generic)
+        return list(range(expected))
+    names = [_UNIT.sub("", c) for c in header]
+    index: dict[str, int] = {}
+    for i, name in enumerate(names):
+        index.setdefault(name, i)
+        index.setdefault(name.lower(), i)
+    picked, missing = [], []
+    for accepted in _accepted(robot):
+        found = [index[a] for a in sorted(accepted) if a in index]
+        if found:
+            picked.append(min(found))
+        else:
+            missing.append(" or ".join(sorted(accepted)))
+    if len(header) < expected or missing:
+        wider = (f"; a wider table needs columns named t and, for each joint, its name, d<name> and dd<name> "
+                 f"(missing: {', '.join(missing)})" if len(header) > expected else "")
+        raise DescriptionError(
+            f"{len(header)} columns, but robot {robot.name!r} has {robot.n} joints and needs 1 + 3 x {robot.n} = "
+            f"{expected} columns: {_columns_text(robot)}{wider}", file=path, line=number)
+    return picked
 
 
 def _check_header(path, number: int, header: list[str], robot: Robot, generic: list[str]) -> None:
