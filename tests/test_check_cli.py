@@ -7,8 +7,8 @@ import dataclasses
 import numpy as np
 import pytest
 
+from serialdyn import checks as check
 from serialdyn import cli
-from serialdyn.commands import check
 from serialdyn.dynamics import METHODS, JointForces, Method
 from serialdyn.model import Body, JointType
 from serialdyn.robots import BUILTIN

@@ -11,10 +11,10 @@ import pytest
 import sympy
 
 from serialdyn import codegen as C
-from serialdyn.commands.opcount import table
 from serialdyn.dynamics import inverse_dynamics
 from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.model import Body, Robot
+from serialdyn.opcounts import table
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
 from tests.chains import SineMotion, random_robot
 from tests.helpers import RTOL_ROUNDING, assert_rel_close

@@ -13,7 +13,7 @@ import sympy
 
 from serialdyn import symbolic as S
 from serialdyn.cli import CommandError
-from serialdyn.commands.symbolic import robot_document, ttr_document
+from serialdyn.closed_form import robot_document, ttr_document
 from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.jacobians import point_jacobian_0
 from serialdyn.kinematics import point_kinematics

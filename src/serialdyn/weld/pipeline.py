@@ -48,6 +48,12 @@ IK_CHOICES = ("auto", "closed-form", "numerical")
 """Inverse-kinematics choices: the closed form where the robot offers it (``auto``), or one of them."""
 
 
+_ALTERNATIVES = {"weave": (("width", "amplitude"), ("amplitude", "width"), ("frequency", "cycle"),
+                           ("cycle", "frequency")),
+                 "time": (("ramp_time", "acceleration"),)}
+"""Keys of a seam file that say the same thing another way: giving one removes the other."""
+
+
 class WeldError(ValueError):
     """A weld that cannot be set up as asked: a weave joint the robot does not have, a closed form
     asked where none applies, a weave the seam cannot carry. The message says what to change."""
@@ -164,7 +170,8 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
     weave, time, tool : mapping, optional
         Values that replace the seam file's ``[weave]``, ``[time]`` and ``[tool]`` keys, in the
         file's names and SI units (``weave={"pattern": "zigzag", "width": 0.004}``,
-        ``time={"speed": 0.01}``); ``None`` removes a key. Only with a seam file's path: change a
+        ``time={"speed": 0.01}``); ``None`` removes a key, and a width replaces the file's amplitude
+        (a frequency its cycle, a ramp time its acceleration). Only with a seam file's path: change a
         parsed :class:`WeldSpec` with :func:`dataclasses.replace`.
 
     Returns
@@ -191,8 +198,16 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
     ('f10', 'f21', 'm32')
     """
     robot = robot if isinstance(robot, Robot) else load_robot(robot)
-    overrides = {name: {k: (v, f"{name}[{k!r}]") for k, v in values.items()}
-                 for name, values in (("weave", weave), ("time", time), ("tool", tool)) if values}
+    overrides = {}
+    for name, values in (("weave", weave), ("time", time), ("tool", tool)):
+        if not values:
+            continue
+        table = {k: (v, f"{name}[{k!r}]") for k, v in values.items()}
+        # A value replaces its alternative in the file, as the command-line options do.
+        for key, other in _ALTERNATIVES.get(name, ()):
+            if key in values and other not in values:
+                table[other] = (None, f"{name}[{key!r}]")
+        overrides[name] = table
     if isinstance(seam, WeldSpec):
         if overrides:
             raise WeldError("weave, time and tool overrides apply to a seam file's path; change a parsed WeldSpec "
