@@ -25,8 +25,8 @@ from serialdyn.motion import Motion
 from serialdyn.oracles import ORACLES, NotApplicable
 
 CHECK_RTOL = 1e-10
-"""Largest relative disagreement accepted: max |a - b| over samples and joints, divided by the
-largest |value| of either."""
+"""Largest relative disagreement accepted: ``max |a - b|`` over samples and joints, divided by the
+largest ``|value|`` of either."""
 
 DEFAULT_SAMPLES = 100
 

@@ -227,8 +227,7 @@ def ttr_closed_form_forces(params: TTRParameters, motion: Motion) -> JointForces
     f10 = (p.m1 + p.m2 + p.m3) * dd10 - half * (ddphi * c - dphi**2 * s)
     f21 = (p.m2 + p.m3) * dd21
     m32 = p.J3 * ddphi + half * (p.g * s - dd10 * c)
-    return JointForces(motion.t, np.column_stack([f10, f21, m32]), "closed-form", JOINT_NAMES, FORCE_NAMES,
-                       ("N", "N", "N m"))
+    return JointForces.of(ttr_robot(p), motion.t, np.column_stack([f10, f21, m32]), "closed-form")
 
 
 def ttr_paper_jacobians(params: TTRParameters, motion: Motion) -> tuple[np.ndarray, np.ndarray]:
