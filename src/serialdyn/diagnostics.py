@@ -116,6 +116,11 @@ class Continuity:
         orders = [s.order for s in self.steps if s.channel == channel]
         return min(orders) if orders else None
 
+    def __repr__(self) -> str:
+        channels = sorted({s.channel for s in self.steps})
+        return (f"Continuity({len(self.events)} events, {len(self.steps)} steps above {self.rtol:g}"
+                f"{' in ' + ', '.join(channels) if channels else ''})")
+
 
 def continuity(events, channels, rtol: float = CONTINUITY_RTOL) -> Continuity:
     """Compare the one-sided limits of every channel at every event.
@@ -246,6 +251,11 @@ class Manipulability:
         """``(t, value)`` at the least manipulable sample."""
         i = int(np.argmin(self.value))
         return float(self.t[i]), float(self.value[i])
+
+    def __repr__(self) -> str:
+        t, v = self.worst
+        return (f"Manipulability({self.t.shape[0]} samples, smallest {v:.4g} at t = {t:g} s, "
+                f"{int(np.count_nonzero(self.singular.singular))} singular)")
 
 
 def manipulability(jacobian: np.ndarray, t: np.ndarray, rtol: float = SINGULAR_RTOL) -> Manipulability:

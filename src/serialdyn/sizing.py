@@ -17,6 +17,7 @@ class ActuatorSizing:
     Attributes
     ----------
     joint_names : tuple of str
+        The actuators' names (:attr:`serialdyn.dynamics.JointForces.actuator_names`), one per joint.
     power : ndarray, shape (N, n)
         Actuator power ``Q * dq`` along the motion, W.
     peak : ndarray
@@ -43,6 +44,11 @@ class ActuatorSizing:
     positive_energy: np.ndarray
     duration: float
 
+    def __repr__(self) -> str:
+        rows = ", ".join(f"{name} peak {self.peak[j]:.4g} rms {self.rms[j]:.4g} energy {self.energy[j]:.4g} J"
+                         for j, name in enumerate(self.joint_names))
+        return f"ActuatorSizing({self.duration:g} s: {rows})"
+
 
 def actuator_sizing(forces: JointForces, motion: Motion) -> ActuatorSizing:
     """Peaks, RMS, power and energy of every actuator along ``motion``."""
@@ -59,7 +65,7 @@ def actuator_sizing(forces: JointForces, motion: Motion) -> ActuatorSizing:
         rms = np.abs(forces.Q[0])
         energy = positive = np.zeros(motion.n)
     return ActuatorSizing(
-        joint_names=forces.joint_names,
+        joint_names=forces.actuator_names,
         power=power,
         peak=np.abs(forces.Q).max(axis=0),
         rms=rms,
