@@ -52,7 +52,8 @@ def line_weld() -> WeldResult:
 
 
 def test_weld_result_shows_in_a_few_lines_with_the_actuator_names(line_weld):
-    assert_short(line_weld)
+    for part in (line_weld, line_weld.sizing, line_weld.continuity, line_weld.task, line_weld.forces):
+        assert_short(part)
     assert "f10" in repr(line_weld) and "m32" in repr(line_weld)
     md = line_weld._repr_markdown_()
     assert "| actuator | unit |" in md and "| m32 | N m |" in md

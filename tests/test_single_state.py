@@ -157,3 +157,19 @@ def test_the_benchmark_of_one_call_compares_agreeing_forces():
     assert [r["robot"] for r in rows] == ["ttr", "ur5"]
     assert all(r["agree"] and r["serialdyn_s"] > 0 and r["pinocchio_s"] > 0 for r in rows)
     assert "| ttr | 3 |" in single_state.markdown(rows)
+
+
+def test_strided_read_only_and_integer_states_give_the_same_forces():
+    robot = ttr_robot()
+    q, dq, ddq = np.array([0.1, 0.2, 0.3]), np.array([0.5, -0.1, 2.0]), np.array([1.0, 2.0, -3.0])
+    D.inverse_dynamics(robot, q, dq, ddq)
+    reference = D.inverse_dynamics(robot, q, dq, ddq)
+    wide = np.zeros((3, 6))
+    wide[:, ::2] = [q, dq, ddq]
+    frozen = [a.copy() for a in (q, dq, ddq)]
+    for a in frozen:
+        a.flags.writeable = False
+    assert np.array_equal(D.inverse_dynamics(robot, *wide[:, ::2]), reference)
+    assert np.array_equal(D.inverse_dynamics(robot, *frozen), reference)
+    assert np.array_equal(D.inverse_dynamics(robot, [0, 0, 0], [0, 0, 0], [1, 0, 0]),
+                          D.inverse_dynamics(robot, np.zeros(3), np.zeros(3), np.array([1.0, 0, 0])))

@@ -304,9 +304,16 @@ def _kernels() -> dict | None:
     g = globals()
     for name in ("_frame", "_rnea", "_place"):
         g[name] = jit(g[name])
-    _KERNELS = {name: jit(g[name]) for name in ("_id_one", "_id_batch", "_mass_batch", "_bias_batch", "_jacobian_batch",
+    _KERNELS = {name: jit(g[name]) for name in ("_id_batch", "_mass_batch", "_bias_batch", "_jacobian_batch",
                                                 "_pose_batch")}
-    _ONE = _KERNELS["_id_one"]
+    # One state: compiled for one signature (any 1-D float64 arrays, read-only or not), whose entry
+    # point is called without numba's dispatch by type, a large part of the cost of a short call.
+    # The caller checks the types that signature assumes.
+    vector = numba.types.Array(numba.float64, 1, "A", readonly=True)
+    one = numba.njit(numba.float64[:](numba.types.Array(numba.float64, 1, "C", readonly=True), vector, vector,
+                                      vector), cache=True, nogil=True)(g["_id_one"])
+    _KERNELS["_id_one"] = one
+    _ONE = one.overloads[one.signatures[0]].entry_point
     return _KERNELS
 
 
@@ -369,8 +376,9 @@ def inverse_dynamics_at(robot: Robot, q, dq, ddq) -> np.ndarray:
     arm against gravity.
     """
     if (_ONE is not None and type(q) is _ARRAY and type(dq) is _ARRAY and type(ddq) is _ARRAY
-            and q.dtype is _FLOAT and dq.dtype is _FLOAT and ddq.dtype is _FLOAT and q.ndim == 1):
-        # One state of floats, the control tick: straight to the kernel, which checks shapes and
+            and q.dtype is _FLOAT and dq.dtype is _FLOAT and ddq.dtype is _FLOAT
+            and q.ndim == 1 and dq.ndim == 1 and ddq.ndim == 1):
+        # One state of floats, the control tick: straight to the kernel, which checks the lengths and
         # finiteness itself and returns an empty array for the checks below to explain.
         entry = _PACKED.get(id(robot))
         if entry is not None and entry[0]() is robot:
