@@ -15,7 +15,7 @@ motion = ttr_motion(params, span="quarter", weaving=True)  # 801 samples over 0.
 
 forces = virtual_powers(robot, motion)  # eq. 20-21; forces.Q has shape (801, 3): f10 [N], f21 [N], m32 [N m]
 sizing = actuator_sizing(forces, motion)
-for name, peak, rms in zip(forces.joint_names, sizing.peak, sizing.rms, strict=True):
+for name, peak, rms in zip(forces.actuator_names, sizing.peak, sizing.rms, strict=True):
     print(f"{name:9s} peak {peak:.5f}  rms {rms:.5f}")
 
 closed = ttr_closed_form_forces(params, motion).Q
