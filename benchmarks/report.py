@@ -115,8 +115,7 @@ def growth_figure(result: dict):
     from matplotlib.figure import Figure
 
     growth = result["growth"]
-    fig = Figure(figsize=(6.4, 4.2))
-    fig.subplots_adjust(left=0.12, right=0.88, bottom=0.12, top=0.9)
+    fig = Figure(figsize=(6.4, 5.0), layout="constrained")
     ax = fig.add_subplot()
     for method, fit in growth["fits"].items():
         pts = [p for p in growth["points"] if p["method"] == method]
@@ -130,12 +129,12 @@ def growth_figure(result: dict):
                  markersize=4, linewidth=1, label="recursion: array operations (right axis)")
         ops.set_ylabel("array operations per sample (recursion)")
         ops.set_ylim(bottom=0)
-        ops.legend(loc="lower right", fontsize="small")
     ax.set_xlabel("joints n")
     ax.set_ylabel("ns per sample (one thread)")
     ax.set_title(f"Inverse dynamics of random chains, N = {sci(growth['samples'])}")
     ax.set_xticks(sorted({p["joints"] for p in growth["points"]}))
     ax.set_ylim(bottom=0)
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    # Below the axes, where the legend cannot cover the curves.
+    fig.legend(loc="outside lower center", ncols=2, fontsize="small")
     return fig

@@ -33,7 +33,7 @@ def readme_with(report_text: str, readme: str) -> str:
 
 def files(result: dict) -> dict[str, bytes]:
     """The result's files by name."""
-    from serialdyn.plots import figure_bytes
+    from serialdyn.figures import figure_bytes
 
     quick = result["config"]["name"] != "full"
     stem, plot = ("quick", "cost_growth_quick.png") if quick else ("latest", "cost_growth.png")

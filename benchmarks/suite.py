@@ -85,7 +85,7 @@ TARGETS = {
     "ur5_generated_ns": 100.0,
     "ur5_generated_vs_pin2": 4.0,
     "memory_bytes": 1 * GIB,
-    "startup_s": 1.0,
+    "startup_s": 2.0,  # issue 14: the whole command, its matplotlib figures included
     "growth_r2": 0.98,
     "rel_diff": 1e-10,
 }

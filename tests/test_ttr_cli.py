@@ -93,7 +93,7 @@ def test_failed_write_leaves_the_folder_as_it_was(tmp_path, monkeypatch):
     out.mkdir()
     (out / "keep.txt").write_text("old")
 
-    def broken(case):
+    def broken(*_):
         files = {"ttr.csv": b"x"}
         files["sub/none.png"] = b"y"
         return files

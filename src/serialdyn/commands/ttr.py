@@ -9,7 +9,9 @@ from pathlib import Path
 import numpy as np
 
 from serialdyn.cli import CommandError
+from serialdyn.commands._figures import add_formats_argument
 from serialdyn.dynamics import JointForces, virtual_powers
+from serialdyn.figures.formats import DEFAULT_FORMATS
 from serialdyn.io.output import OutputError, check_writable, csv_bytes, write_folder
 from serialdyn.jacobians import Singularities, point_jacobian_0, singularities
 from serialdyn.kinematics import PointKinematics, point_kinematics
@@ -58,6 +60,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="number of time samples, ends included (default: 100 per second, 801 for the quarter)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help=f"override a parameter (SI units); names: {', '.join(TTRParameters.names())}")
+    add_formats_argument(p)
     p.set_defaults(func=run)
 
 
@@ -197,18 +200,13 @@ def summary_markdown(case: TTRCase) -> str:
     return "\n".join(lines)
 
 
-def render(case: TTRCase) -> dict[str, bytes]:
+def render(case: TTRCase, formats: tuple[str, ...] = DEFAULT_FORMATS) -> dict[str, bytes]:
     """All output files, in memory."""
-    from serialdyn.charts import joint_force_chart, joint_forces_chart, render_charts
+    from serialdyn.figures import render as render_figures
+    from serialdyn.figures import ttr_figures
 
     files = {"ttr.csv": csv_bytes(CSV_COLUMNS, table(case)), "summary.md": summary_markdown(case).encode()}
-    titles = ("Force f10 of the first actuator (Fig. 2)", "Force f21 of the second actuator (Fig. 3)",
-              "Torque m32 of the third actuator (Fig. 4)")
-    charts = {"forces": joint_forces_chart(case.forces, FORCE_NAMES, FORCE_UNITS,
-                                           "TTR robot: actuator forces along the weld")}
-    charts.update({name: joint_force_chart(case.forces, j, name, FORCE_UNITS[j], titles[j])
-                   for j, name in enumerate(FORCE_NAMES)})
-    files.update(render_charts(charts))
+    files.update(render_figures(ttr_figures(case), formats))
     return files
 
 
@@ -222,7 +220,7 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(str(exc)) from None
     case = compute(params, Span(args.span), not args.no_weaving, args.samples)
     try:
-        written = write_folder(args.out, render(case))
+        written = write_folder(args.out, render(case, args.formats))
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz = case.sizing

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from serialdyn.cli import CommandError
+from serialdyn.commands._figures import add_formats_argument
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.diagnostics import (
     Channel,
@@ -28,6 +29,7 @@ from serialdyn.diagnostics import (
     weld_events,
 )
 from serialdyn.dynamics import METHODS, JointForces, Method, inverse_dynamics
+from serialdyn.figures.formats import DEFAULT_FORMATS
 from serialdyn.ik import (
     IKError,
     IKSolution,
@@ -47,7 +49,6 @@ from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.model import BodyPoint, JointType, ModelError, Robot
 from serialdyn.motion.core import Motion
 from serialdyn.motion.seamfile import SeamFileError, WeldSpec, load_weld
-from serialdyn.motion.seams import plane_of
 from serialdyn.motion.timelaws import Ramp, TravelLaw, sample_times
 from serialdyn.motion.weaving import Pattern, WeaveError, WeaveMode, WeldPath, weld_path
 from serialdyn.sizing import ActuatorSizing, actuator_sizing
@@ -101,6 +102,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--method", choices=[x.value for x in METHODS], default=Method.VIRTUAL_POWERS.value,
                    help="inverse-dynamics method (default: virtual powers, eq. 20-21)")
     p.add_argument("--no-figures", action="store_true", help="write the tables and the summary only")
+    add_formats_argument(p)
     p.set_defaults(func=run)
 
 
@@ -488,45 +490,18 @@ def summary_markdown(run: WeldRun) -> str:
     return "\n".join(lines)
 
 
-def figures(run: WeldRun) -> dict[str, bytes]:
-    from serialdyn import weldplots as wp
-    from serialdyn.plots import render_figures
+def figures(run: WeldRun, formats: tuple[str, ...] = DEFAULT_FORMATS) -> dict[str, bytes]:
+    from serialdyn.figures import render as render_figures
+    from serialdyn.figures import weld_figures
 
-    m, robot = run.motion, run.robot
-    q_units, f_units = joint_units(robot)
-    times = [e.t for e in run.continuity.events if e.kind != "weave"]
-    seam = run.spec.seam
-    s = np.linspace(0.0, seam.length, 400)
-    seam_pts = seam.at_arc_length(s).position
-    curves = [("seam", seam_pts), ("target", run.path.tool.position),
-              (f"tracked point {run.ik.point.name}", run.tracked.position_0)]
-    if robot.tip_point.name != run.ik.point.name:
-        curves.append((_tip_label(robot), run.tip.position_0))
-    figs = {
-        "joints": (wp.joint_motion_figure, (m.t, m.q, m.dq, m.ddq, robot.joint_names, q_units,
-                                            "joint motion", times)),
-        "forces": (wp.forces_figure, (m.t, run.forces.Q, robot.joint_names, f_units, "actuator forces", times)),
-        "power": (wp.power_figure, (m.t, run.sizing.power, robot.joint_names, "actuator powers Q dq")),
-        "tip_path_3d": (wp.tip_path_3d_figure, (curves,)),
-        "diagnostics": (wp.diagnostics_figure, (
-            m.t, [(f"task ({run.ik.point.name})", run.task.value, run.task.singular.ratio),
-                  (f"{_tip_label(robot)} (all joints)", run.tip_jacobian.value,
-                   run.tip_jacobian.singular.ratio)],
-            run.task.singular.rtol, [(x.t, x.event) for x in run.continuity.steps if x.kind != "weave"],
-            "manipulability and singularities")),
-    }
-    plane = plane_of(seam_pts)
-    if plane is not None:
-        figs["tip_path_plane"] = (wp.tip_path_plane_figure, (plane, curves))
-    out = render_figures(figs)
-    return out
+    return render_figures(weld_figures(run), formats)
 
 
-def render(run: WeldRun, with_figures: bool = True) -> dict[str, bytes]:
+def render(run: WeldRun, with_figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS) -> dict[str, bytes]:
     """All output files, in memory."""
     files = {**tables(run), "summary.md": summary_markdown(run).encode()}
     if with_figures:
-        files.update(figures(run))
+        files.update(figures(run, formats))
     return files
 
 
@@ -586,7 +561,7 @@ def run(args: argparse.Namespace) -> int:
         done = f"; solved up to t = {exc.partial.motion.t[-1]:.6g} s" if exc.partial is not None else ""
         raise CommandError(f"{exc}{done}. Nothing was written to {args.out}.") from None
     try:
-        written = write_folder(args.out, render(result, not args.no_figures))
+        written = write_folder(args.out, render(result, not args.no_figures, args.formats))
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz = result.sizing
@@ -602,7 +577,3 @@ def run(args: argparse.Namespace) -> int:
     print(f"wrote {len(written)} files to {args.out}")
     return 0
 
-
-def _tip_label(robot) -> str:
-    name = robot.tip_point.name
-    return "tip" if name == "tip" else f"tip {name}"

@@ -1,0 +1,65 @@
+"""Long series reduced for drawing: a min/max envelope per pixel column.
+
+A line of N samples drawn over C pixel columns (N >> C) shows, in each column, a vertical stroke
+from the smallest to the largest sample that falls in it. :func:`envelope` keeps exactly those two
+samples per column, in time order, so the drawn line is the same to the pixel, peaks included,
+and the figure's size grows with its width rather than with N.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def envelope(x: np.ndarray, y: np.ndarray, columns: int) -> tuple[np.ndarray, np.ndarray]:
+    """The samples of ``y(x)`` that a line drawn over ``columns`` pixel columns shows.
+
+    Parameters
+    ----------
+    x : ndarray, shape (N,)
+        Abscissae, non-decreasing (time, s).
+    y : ndarray, shape (N,)
+        Values.
+    columns : int
+        Columns of equal width in ``[x[0], x[-1]]`` (the axes' width in pixels, or more).
+
+    Returns
+    -------
+    xr, yr : ndarray, shape (K,)
+        The first and last sample, and in each column the samples where ``y`` is smallest and
+        largest, in time order; ``K <= 2 columns + 2``. The series itself when it is short enough
+        (``N <= 2 columns + 2``).
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    n = x.size
+    if n <= 2 * columns + 2 or x[-1] <= x[0]:
+        return x, y
+    col = np.minimum(((x - x[0]) * (columns / (x[-1] - x[0]))).astype(np.int64), columns - 1)
+    starts = np.flatnonzero(np.r_[True, col[1:] != col[:-1]])
+    # Index of the extreme inside each column: argmin/argmax per segment from reduceat.
+    lo = np.minimum.reduceat(y, starts)
+    hi = np.maximum.reduceat(y, starts)
+    seg = np.repeat(np.arange(starts.size), np.diff(np.r_[starts, n]))
+    first_lo = _first_where(y == lo[seg], seg)
+    first_hi = _first_where(y == hi[seg], seg)
+    keep = np.unique(np.concatenate([[0, n - 1], first_lo, first_hi]))
+    return x[keep], y[keep]
+
+
+def _first_where(mask: np.ndarray, seg: np.ndarray) -> np.ndarray:
+    """Per segment, the first index where ``mask`` holds (every segment has one)."""
+    idx = np.flatnonzero(mask)
+    s = seg[idx]
+    first = np.r_[True, s[1:] != s[:-1]]
+    return idx[first]
+
+
+def decimate_path(points: np.ndarray, limit: int = 8000) -> np.ndarray:
+    """At most about ``limit`` of the points of a path (N, 3), evenly in sample order, ends kept:
+    enough for a 3D view or a plan of a seam, where a pixel holds many samples."""
+    n = len(points)
+    if n <= limit:
+        return points
+    keep = np.unique(np.r_[np.linspace(0, n - 1, limit).round().astype(np.int64), n - 1])
+    return points[keep]

@@ -1,0 +1,126 @@
+"""Figures of the seed paper's TTR case (``serialdyn ttr``): the actuator forces f10, f21 and the
+torque m32 along the weld, as the paper's Figs. 2-4, and the three together."""
+
+from __future__ import annotations
+
+from functools import partial
+
+from matplotlib.figure import Figure
+
+from serialdyn.figures.core import (
+    FigureJob,
+    case_title,
+    color,
+    detail_window,
+    new_figure,
+    series,
+    time_axis,
+    unit_label,
+    window,
+)
+from serialdyn.figures.names import force_units
+from serialdyn.robots.ttr import FORCE_NAMES, ttr_robot
+
+ORDINALS = ("first", "second", "third")
+PAPER_FIGURES = (2, 3, 4)
+"""The seed paper's figures of f10, f21 and m32 (quarter ellipse, weaving, its parameters)."""
+
+
+def _names(case) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    return FORCE_NAMES, force_units(ttr_robot(case.params))
+
+
+def is_papers_case(case) -> bool:
+    """The paper's Figs. 2-4: the quarter ellipse, weaving, the paper's parameters."""
+    return case.span.value == "quarter" and case.weaving and case.params == type(case.params)()
+
+
+def case_text(case) -> str:
+    """The case in words: span, time, weave, samples."""
+    p, t = case.params, case.motion.t
+    weave = (f"weaving on (φ32* = {p.phi_star:g} rad, ν = {p.nu:g} 1/s)" if case.weaving
+             else "weaving off (φ32 = 0)")
+    return f"{case.span.value} ellipse, 0 ≤ t ≤ {t[-1]:g} s, {weave}, {case.motion.samples} samples"
+
+
+def _weave_cycle(case) -> float | None:
+    return 1.0 / case.params.nu if case.weaving and case.params.nu > 0 else None
+
+
+def _panel(fig: Figure, ax, case, j: int, label: bool, detail_ax=None) -> None:
+    names, units = _names(case)
+    t, y = case.forces.t, case.forces.Q[:, j]
+    series(ax, t, y, color=color(j), linewidth=1.3)
+    ax.axhline(0.0, color="0.5", linewidth=0.6)
+    time_axis(ax, t, label)
+    ax.set_ylabel(unit_label(names[j], units[j]))
+    if detail_ax is not None:
+        lo, hi = detail_ax
+        ax.axvspan(lo, hi, color="0.85", zorder=0)
+
+
+def _with_details(fig: Figure, case, rows: int, height_ratios=None):
+    """Axes for ``rows`` panels over time, with a detail column when the weave merges into a band."""
+    t = case.forces.t
+    win = detail_window(t, _weave_cycle(case), case.forces.Q[:, -1])
+    if win is None:
+        axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
+        return axes, None, None
+    grid = fig.subplots(rows, 2, squeeze=False, gridspec_kw={"width_ratios": (3, 1)})
+    for ax in grid[1:, 0]:
+        ax.sharex(grid[0, 0])
+    for ax in grid[1:, 1]:
+        ax.sharex(grid[0, 1])
+    return grid[:, 0], grid[:, 1], win
+
+
+def _detail(ax, case, j: int, win: tuple[float, float], label: bool) -> None:
+    t = case.forces.t
+    s = window(t, *win)
+    ax.plot(t[s], case.forces.Q[s, j], color=color(j), linewidth=1.3)
+    ax.set_xlim(*win)
+    ax.grid(True, alpha=0.3)
+    ax.set_title("detail" if j == 0 or not label else "", fontsize="small")
+    if label:
+        ax.set_xlabel("t [s]")
+
+
+def forces_figure(case) -> Figure:
+    """f10, f21 and m32 over time, one panel each, sharing the time axis."""
+    n = case.forces.Q.shape[1]
+    fig = new_figure(6.4, 1.9 * n + 1.2)
+    main, details, win = _with_details(fig, case, n)
+    for j in range(n):
+        _panel(fig, main[j], case, j, j == n - 1, win)
+        if details is not None:
+            _detail(details[j], case, j, win, j == n - 1)
+    for ax in main[:-1]:
+        ax.tick_params(labelbottom=False)
+    case_title(fig, "TTR welding robot: actuator forces along the weld", case_text(case))
+    return fig
+
+
+def force_figure(case, j: int) -> Figure:
+    """One actuator's force or torque over time: the paper's Fig. 2, 3 or 4 in its own case."""
+    names, _ = _names(case)
+    fig = new_figure(6.4, 4.0)
+    main, details, win = _with_details(fig, case, 1)
+    _panel(fig, main[0], case, j, True, win)
+    if details is not None:
+        _detail(details[0], case, j, win, True)
+    kind = "torque" if j == 2 else "force"
+    paper = f" (the paper's Fig. {PAPER_FIGURES[j]})" if is_papers_case(case) else ""
+    case_title(fig, f"TTR robot: {kind} {names[j]} of the {ORDINALS[j]} actuator{paper}", case_text(case))
+    return fig
+
+
+def ttr_figures(case) -> dict[str, FigureJob]:
+    """The figures of a TTR case, to draw with :func:`serialdyn.figures.render`: ``forces`` and
+    one per actuator, named by it (``f10``, ``f21``, ``m32``)."""
+    names, _ = _names(case)
+    jobs: dict[str, FigureJob] = {"forces": partial(forces_figure, case)}
+    jobs.update({name: partial(force_figure, case, j) for j, name in enumerate(names)})
+    return jobs
+
+
+__all__ = ["case_text", "force_figure", "forces_figure", "is_papers_case", "ttr_figures"]

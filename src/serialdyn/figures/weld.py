@@ -1,0 +1,329 @@
+"""Figures of a weld (``serialdyn weld``, :func:`serialdyn.weld.weld`): joint motion, actuator
+forces and powers, the torch tip's path over the seam (3D and in the seam's plane), and the
+manipulability with the singularities. Each builder takes the weld's result object."""
+
+from __future__ import annotations
+
+from functools import partial
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Rectangle
+from matplotlib.ticker import MaxNLocator
+
+from serialdyn.figures.core import (
+    DETAIL_CYCLES,
+    DETAIL_SHOWN,
+    FigureJob,
+    case_title,
+    color,
+    detail_window,
+    events,
+    legend_outside,
+    new_figure,
+    series,
+    time_axis,
+    unit_label,
+    window,
+)
+from serialdyn.figures.names import actuator_names, force_units, position_units
+from serialdyn.figures.reduce import decimate_path
+from serialdyn.motion.seams import plane_of
+
+SEAM_SAMPLES = 400
+"""Points of the programmed seam drawn (it is smooth between breakpoints)."""
+
+
+# -- the case -------------------------------------------------------------------------------------
+
+def weave_cycle(run) -> float | None:
+    """Period of the weave, s, or None without one."""
+    weave = run.spec.weave
+    if weave is None:
+        return None
+    law, seam = run.spec.law, run.spec.seam
+    speed = getattr(law, "speed", seam.length / law.duration)
+    f = weave.weave.nominal_frequency(speed)
+    return 1.0 / f if f > 0 else None
+
+
+def case_text(run) -> str:
+    """Robot, seam, weave on or off, samples: the line under every weld figure's title."""
+    spec, robot = run.spec, run.robot
+    weave = spec.weave
+    if weave is None:
+        w = "weave off"
+    else:
+        where = f" on joint {robot.joint_names[run.weave_joint]}" if run.weave_joint is not None else ""
+        w = f"weave on: {weave.weave.pattern.value}{where}"
+    title = f"{spec.title}; " if spec.title else ""
+    return (f"{title}robot {robot.name}, seam {spec.seam.describe()}, {w}, {run.motion.samples} samples "
+            f"over {run.motion.t[-1]:g} s")
+
+
+def torch_points(run) -> list[tuple[str, np.ndarray]]:
+    """The traced points, labelled by role: the torch tip first (the tool point when the seam file
+    gives a tool offset, else the robot's own tip), then the tracked point and the flange where
+    they differ from it. Positions (N, 3), m, T0."""
+    tracked, tip = run.ik.point.name, run.robot.tip_point.name
+    has_tool = bool(np.any(run.spec.tool.offset))
+    if has_tool or tracked == tip:
+        out = [(f"torch tip {tracked}", run.tracked.position_0)]
+        if tip != tracked:
+            out.append((f"flange {tip}", run.tip.position_0))
+    else:
+        out = [(f"torch tip {tip}", run.tip.position_0), (f"tracked point {tracked}", run.tracked.position_0)]
+    return out
+
+
+def _break_times(run) -> list[float]:
+    return [e.t for e in run.continuity.events if e.kind != "weave"]
+
+
+def _detail_of(run, y: np.ndarray):
+    return detail_window(run.motion.t, weave_cycle(run), y)
+
+
+# -- over time ------------------------------------------------------------------------------------
+
+def _time_panels(run, rows: int, data, labels, title: str, width: float = 6.4, row_height: float = 1.6,
+                 zero: bool = True) -> Figure:
+    """``rows`` panels of ``data[:, j]`` over time, with a detail column where the weave merges."""
+    t = run.motion.t
+    win = _detail_of(run, data[:, int(np.argmax(np.abs(data).max(axis=0)))])
+    fig = new_figure(width, row_height * rows + 1.3)
+    if win is None:
+        axes = fig.subplots(rows, 1, sharex=True, squeeze=False)
+    else:
+        axes = fig.subplots(rows, 2, squeeze=False, gridspec_kw={"width_ratios": (3, 1)})
+        for ax in axes[1:, 0]:
+            ax.sharex(axes[0, 0])
+        for ax in axes[1:, 1]:
+            ax.sharex(axes[0, 1])
+    times = _break_times(run)
+    for j in range(rows):
+        ax = axes[j, 0]
+        series(ax, t, data[:, j], color=color(j), linewidth=1.2)
+        if zero:
+            ax.axhline(0.0, color="0.5", linewidth=0.6)
+        events(ax, times)
+        time_axis(ax, t, j == rows - 1)
+        if j < rows - 1:
+            ax.tick_params(labelbottom=False)
+        ax.set_ylabel(labels[j], fontsize="small")
+        if win is not None:
+            ax.axvspan(*win, color="0.85", zorder=0)
+            d = axes[j, 1]
+            s = window(t, *win)
+            d.plot(t[s], data[s, j], color=color(j), linewidth=1.2)
+            d.set_xlim(*win)
+            d.grid(True, alpha=0.3)
+            d.xaxis.set_major_locator(MaxNLocator(3))
+            if j == 0:
+                d.set_title(f"detail: {DETAIL_SHOWN:g} weave cycles", fontsize="small")
+            if j < rows - 1:
+                d.tick_params(labelbottom=False)
+            else:
+                d.set_xlabel("t [s]")
+    case_title(fig, title, case_text(run))
+    return fig
+
+
+def joints_figure(run) -> Figure:
+    """Joint values, rates and accelerations over time: one row per joint, three columns."""
+    m, robot = run.motion, run.robot
+    n = robot.n
+    units = position_units(robot)
+    fig = new_figure(11.0, 1.5 * n + 1.3)
+    axes = fig.subplots(n, 3, sharex=True, squeeze=False)
+    times = _break_times(run)
+    for c, (data, suffix, head) in enumerate(((m.q, "", "value"), (m.dq, "/s", "rate"),
+                                              (m.ddq, "/s^2", "acceleration"))):
+        for j in range(n):
+            ax = axes[j, c]
+            series(ax, m.t, data[:, j], color=color(j), linewidth=1.1)
+            events(ax, times)
+            time_axis(ax, m.t, j == n - 1)
+            ax.yaxis.set_major_locator(MaxNLocator(4))
+            if j < n - 1:
+                ax.tick_params(labelbottom=False)
+            ax.set_ylabel(unit_label(robot.joint_names[j], units[j] + suffix), fontsize="small")
+            if j == 0:
+                ax.set_title(head, fontsize="small")
+    case_title(fig, "Joint motion along the weld", case_text(run))
+    return fig
+
+
+def forces_figure(run) -> Figure:
+    """Actuator forces and torques over time, one panel each, labelled by actuator and unit."""
+    robot = run.robot
+    names, units = actuator_names(robot), force_units(robot)
+    labels = [unit_label(a, u) for a, u in zip(names, units, strict=True)]
+    return _time_panels(run, robot.n, run.forces.Q, labels, "Actuator forces and torques along the weld")
+
+
+def power_figure(run) -> Figure:
+    """Actuator powers ``Q dq`` and their sum over time; the legend beside the axes."""
+    t, power = run.motion.t, run.sizing.power
+    fig = new_figure(7.4, 4.2)
+    ax = fig.subplots()
+    for j, name in enumerate(actuator_names(run.robot)):
+        series(ax, t, power[:, j], color=color(j), linewidth=1.0, label=name)
+    series(ax, t, power.sum(axis=1), color="k", linewidth=1.3, linestyle="--", label="total")
+    ax.axhline(0.0, color="0.5", linewidth=0.6)
+    ax.set_ylabel("power Q dq [W]")
+    time_axis(ax, t, True)
+    legend_outside(ax)
+    case_title(fig, "Actuator powers along the weld", case_text(run))
+    return fig
+
+
+def diagnostics_figure(run) -> Figure:
+    """Manipulability and ``sigma_min / sigma_max`` of the task Jacobian and of the tip's, with the
+    singularity threshold and the instants where something steps."""
+    t = run.motion.t
+    tip = run.robot.tip_point.name
+    traces = [(f"task ({run.ik.point.name})", run.task), (f"{tip} (all joints)", run.tip_jacobian)]
+    fig = new_figure(7.4, 5.4)
+    axes = fig.subplots(2, 1, sharex=True)
+    for k, (label, man) in enumerate(traces):
+        series(axes[0], t, man.value, color=color(k), linewidth=1.2, label=label)
+        series(axes[1], t, np.maximum(man.singular.ratio, 1e-17), color=color(k), linewidth=1.2, label=label)
+    axes[1].set_yscale("log")
+    rtol = run.task.singular.rtol
+    axes[1].axhline(rtol, color=color(3), linewidth=0.8, linestyle="--", label=f"singular ({rtol:g})")
+    steps = sorted({x.t for x in run.continuity.steps if x.kind != "weave"})
+    for ax in axes:
+        events(ax, steps, color=color(3), linewidth=0.7)
+    axes[0].set_ylabel("manipulability")
+    axes[1].set_ylabel("sigma_min / sigma_max")
+    for i, ax in enumerate(axes):
+        time_axis(ax, t, i == 1)
+        legend_outside(ax)
+    axes[0].tick_params(labelbottom=False)
+    case_title(fig, "Manipulability and singularities along the weld", case_text(run))
+    return fig
+
+
+# -- in space -------------------------------------------------------------------------------------
+
+def _curves(run) -> list[tuple[str, np.ndarray]]:
+    seam = run.spec.seam
+    seam_pts = seam.at_arc_length(np.linspace(0.0, seam.length, SEAM_SAMPLES)).position
+    return [("seam (programmed)", seam_pts), ("target (with the weave)", run.path.tool.position),
+            *torch_points(run)]
+
+
+def _style(k: int) -> dict:
+    """Line style of the k-th curve in space: the seam black and thick, then the cycle's colours."""
+    if k == 0:
+        return {"color": "k", "linewidth": 1.6}
+    i = (k - 1) % 4
+    return {"color": color((1, 0, 2, 4)[i]), "linewidth": 0.9, "linestyle": ("-", "-", "--", ":")[i]}
+
+
+def _axis_label(e: np.ndarray) -> str:
+    for k, name in enumerate(("x0", "y0", "z0")):
+        if abs(e[k]) == 1.0:
+            return f"{name} [m]"
+    # Rounding leaves components of order 1e-17 on a unit vector; they would print as noise.
+    clean = np.where(np.abs(e) < 1e-12, 0.0, e)
+    return f"along [{', '.join(f'{x:.3g}' for x in clean)}] from the seam's centre [m]"
+
+
+def path_3d_figure(run) -> Figure:
+    """The programmed seam, the target and the traced points in 3D (T0), equal scales."""
+    curves = _curves(run)
+    fig = new_figure(7.6, 5.6)
+    ax = fig.add_subplot(projection="3d")
+    every = np.concatenate([pts for _, pts in curves])
+    for k, (label, pts) in enumerate(curves):
+        p = decimate_path(pts)
+        ax.plot(p[:, 0], p[:, 1], p[:, 2], label=label, **_style(k))
+    lo, hi = every.min(axis=0), every.max(axis=0)
+    half = max(float((hi - lo).max()) / 2, 1e-6)
+    mid = (lo + hi) / 2
+    ax.set_xlim(mid[0] - half, mid[0] + half)
+    ax.set_ylim(mid[1] - half, mid[1] + half)
+    ax.set_zlim(mid[2] - half, mid[2] + half)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(MaxNLocator(4))
+    ax.tick_params(labelsize="x-small")
+    # The axis labels of a 3D view reach past its box, which the layout does not see: shrink the view.
+    ax.set_box_aspect(None, zoom=0.8)
+    ax.set_xlabel("x0 [m]", labelpad=16)
+    ax.set_ylabel("y0 [m]", labelpad=16)
+    ax.set_zlabel("z0 [m]", labelpad=16)
+    fig.legend(loc="outside lower center", ncols=3, fontsize="small")
+    case_title(fig, "Torch tip over the seam (T0)", case_text(run))
+    return fig
+
+
+def plane_of_seam(run):
+    """``(origin, e1, e2)`` of a planar seam, or None."""
+    seam = run.spec.seam
+    return plane_of(seam.at_arc_length(np.linspace(0.0, seam.length, SEAM_SAMPLES)).position)
+
+
+def path_plane_figure(run) -> Figure:
+    """The curves projected on the seam's plane, equal scales, with a detail of a few weave cycles
+    when the weave merges into a band at the seam's scale."""
+    origin, e1, e2 = plane_of_seam(run)
+    aligned = np.abs(e1).max() == 1.0 and np.abs(e2).max() == 1.0
+    ref = np.zeros(3) if aligned else origin
+    curves = _curves(run)
+    t = run.motion.t
+    cycle = weave_cycle(run)
+    detail = cycle is not None and t[-1] - t[0] > DETAIL_CYCLES * cycle
+    fig = new_figure(9.6 if detail else 7.4, 5.2)
+    if detail:
+        ax, dax = fig.subplots(1, 2, gridspec_kw={"width_ratios": (3, 2)})
+    else:
+        ax, dax = fig.subplots(), None
+    for k, (label, pts) in enumerate(curves):
+        rel = decimate_path(pts) - ref
+        ax.plot(rel @ e1, rel @ e2, label=label, **_style(k))
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(_axis_label(e1))
+    ax.set_ylabel(_axis_label(e2))
+    ax.grid(True, alpha=0.3)
+    if dax is not None:
+        mid = 0.5 * (t[0] + t[-1])
+        s = window(t, mid - DETAIL_SHOWN * cycle / 2, mid + DETAIL_SHOWN * cycle / 2)
+        box = []
+        for k, (_, pts) in enumerate(curves[1:], start=1):
+            rel = pts[s] - ref
+            x, y = rel @ e1, rel @ e2
+            dax.plot(x, y, **_style(k))
+            box.append((x.min(), x.max(), y.min(), y.max()))
+        x0, x1 = min(b[0] for b in box), max(b[1] for b in box)
+        y0, y1 = min(b[2] for b in box), max(b[3] for b in box)
+        rel = curves[0][1] - ref
+        dax.plot(rel @ e1, rel @ e2, **_style(0))
+        pad = 0.1 * max(x1 - x0, y1 - y0)
+        dax.set_xlim(x0 - pad, x1 + pad)
+        dax.set_ylim(y0 - pad, y1 + pad)
+        dax.set_aspect("equal", adjustable="datalim")
+        dax.grid(True, alpha=0.3)
+        dax.set_title(f"detail: {DETAIL_SHOWN:g} weave cycles", fontsize="small")
+        dax.xaxis.set_major_locator(MaxNLocator(3))
+        ax.add_patch(Rectangle((x0 - pad, y0 - pad), x1 - x0 + 2 * pad, y1 - y0 + 2 * pad, fill=False,
+                               edgecolor=color(3), linewidth=0.8))
+    fig.legend(loc="outside lower center", ncols=3, fontsize="small")
+    case_title(fig, "Torch tip over the seam (the seam's plane)", case_text(run))
+    return fig
+
+
+def weld_figures(run) -> dict[str, FigureJob]:
+    """The figures of a weld, to draw with :func:`serialdyn.figures.render`: ``joints``, ``forces``,
+    ``power``, ``tip_path_3d``, ``diagnostics``, and ``tip_path_plane`` for a planar seam."""
+    jobs: dict[str, FigureJob] = {
+        "joints": partial(joints_figure, run),
+        "forces": partial(forces_figure, run),
+        "power": partial(power_figure, run),
+        "tip_path_3d": partial(path_3d_figure, run),
+        "diagnostics": partial(diagnostics_figure, run),
+    }
+    if plane_of_seam(run) is not None:
+        jobs["tip_path_plane"] = partial(path_plane_figure, run)
+    return jobs

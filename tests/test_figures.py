@@ -1,0 +1,243 @@
+"""The figures read at any length and never overlap their own text: envelopes keep every column's
+extremes, files stay small at N = 5e6, titles state the case, axes name the actuators and units,
+legends sit beside the data, and a style restyles them."""
+
+from __future__ import annotations
+
+from functools import cache
+from pathlib import Path
+from types import SimpleNamespace
+
+import matplotlib
+import numpy as np
+import pytest
+from cycler import cycler
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from serialdyn.cli import main
+from serialdyn.commands import ttr as ttr_command
+from serialdyn.commands import weld as weld_command
+from serialdyn.dynamics import JointForces
+from serialdyn.figures import figure_bytes, render, ttr_figures, weld_figures
+from serialdyn.figures.check import drawn_texts, legends_over_data, overlapping_texts
+from serialdyn.figures.core import columns
+from serialdyn.figures.reduce import envelope
+from serialdyn.motion.seamfile import load_weld
+from serialdyn.robots import BUILTIN
+from serialdyn.robots.ttr import Span, TTRParameters
+from tests.weld_robots import ur5_like
+
+EXAMPLES = Path(__file__).parents[1] / "examples" / "seams"
+MAX_FILE_BYTES = 2 * 1024 * 1024
+"""No figure file of any command may exceed 2 MB (issue 14)."""
+
+
+# -- the envelope ---------------------------------------------------------------------------------
+
+def column_extremes(x, y, cols):
+    col = np.minimum(((x - x[0]) * (cols / (x[-1] - x[0]))).astype(np.int64), cols - 1)
+    lo = np.full(cols, np.inf)
+    hi = np.full(cols, -np.inf)
+    np.minimum.at(lo, col, y)
+    np.maximum.at(hi, col, y)
+    return col, lo, hi
+
+
+@settings(deadline=None, max_examples=60)
+@given(y=arrays(np.float64, st.integers(3, 3000), elements=st.floats(-1e6, 1e6)), cols=st.integers(1, 200),
+       jitter=st.booleans())
+def test_the_envelope_holds_every_columns_extremes(y, cols, jitter):
+    n = y.size
+    x = np.sort(np.random.default_rng(n).uniform(0, 5, n)) if jitter else np.linspace(0.0, 5.0, n)
+    if x[-1] <= x[0]:
+        return
+    xr, yr = envelope(x, y, cols)
+    # Every kept point is a sample, in time order, ends included.
+    assert xr[0] == x[0] and xr[-1] == x[-1] and yr[0] == y[0] and yr[-1] == y[-1]
+    assert np.all(np.diff(xr) >= 0)
+    if xr.size == n:
+        assert np.array_equal(yr, y)
+        return
+    assert xr.size <= 2 * cols + 2
+    col, lo, hi = column_extremes(x, y, cols)
+    _, lo_r, hi_r = column_extremes(xr, yr, cols)
+    present = np.isfinite(lo)
+    # The drawn line reaches the smallest and the largest sample of every pixel column.
+    assert np.array_equal(lo_r[present], lo[present]) and np.array_equal(hi_r[present], hi[present])
+    assert np.all(y >= lo_r[col]) and np.all(y <= hi_r[col])
+
+
+def test_a_single_spike_among_millions_survives():
+    n = 5_000_000
+    t = np.linspace(0.0, 200.0, n)
+    y = np.sin(t)
+    y[3_141_592] = 40.0
+    y[2_718_281] = -30.0
+    tr, yr = envelope(t, y, 800)
+    assert yr.max() == 40.0 and yr.min() == -30.0 and tr.size <= 1602
+
+
+# -- TTR ------------------------------------------------------------------------------------------
+
+@cache
+def ttr_case(span="quarter", weaving=True, samples=201, **params):
+    return ttr_command.compute(TTRParameters(**params), Span(span), weaving, samples)
+
+
+def synthetic_ttr_case(n: int):
+    """A TTR-shaped case of ``n`` samples: noise on the weave, as a 200 s weld shows it."""
+    rng = np.random.default_rng(1)
+    t = np.linspace(0.0, 200.0, n)
+    Q = np.column_stack([0.03 * np.sin(2 * np.pi * 0.5 * t), 0.02 * np.cos(t / 50), 0.04 * np.sin(np.pi * t) ** 2])
+    Q += 1e-3 * rng.standard_normal(Q.shape)
+    forces = JointForces(t, Q, "synthetic", ("lambda10", "lambda21", "phi32"))
+    motion = SimpleNamespace(t=t, samples=n)
+    return SimpleNamespace(params=TTRParameters(), span=Span.HALF, weaving=True, motion=motion, forces=forces)
+
+
+def test_files_stay_under_2_mb_at_five_million_samples():
+    case = synthetic_ttr_case(5_000_000)
+    files = render(ttr_figures(case), ("png", "svg", "pdf"))
+    assert len(files) == 12
+    sizes = {name: len(data) for name, data in files.items()}
+    assert max(sizes.values()) < MAX_FILE_BYTES, sizes
+
+
+def every_line_is_reduced(fig):
+    """No 2-D line of the figure holds more points than its axes have pixel columns allow."""
+    for ax in fig.axes:
+        if ax.name == "3d":
+            continue
+        for line in ax.get_lines():
+            assert len(line.get_xdata()) <= 2 * columns(ax) + 2, (ax.get_ylabel(), line.get_label())
+
+
+@pytest.mark.parametrize("case", [
+    dict(),
+    dict(span="half", weaving=False),
+    dict(span="half", nu=4.0, samples=4001),
+], ids=["paper", "half-no-weave", "fast-weave"])
+def test_ttr_figures_state_the_case_and_do_not_overlap(case):
+    c = ttr_case(**case)
+    figs = {name: job() for name, job in ttr_figures(c).items()}
+    assert set(figs) == {"forces", "f10", "f21", "m32"}
+    paper = not case
+    for name, fig in figs.items():
+        title = " ".join(fig.get_suptitle().split())
+        assert ("Fig." in title) == (paper and name != "forces"), title
+        assert f"{c.span.value} ellipse" in title and ("weaving on" if c.weaving else "weaving off") in title
+        assert overlapping_texts(fig) == [], name
+        assert legends_over_data(fig) == []
+        every_line_is_reduced(fig)
+    labels = [ax.get_ylabel() for ax in figs["forces"].axes if ax.get_ylabel()]
+    assert labels == ["f10 [N]", "f21 [N]", "m32 [N m]"]
+    assert "Fig. 2" in figs["f10"].get_suptitle() if paper else True
+    # A weave of 4 cycles/s over 16 s merges into a band: each panel gets a detail beside it.
+    assert len(figs["forces"].axes) == (6 if case.get("nu") else 3)
+
+
+def test_ttr_figures_follow_the_style_in_force():
+    c = ttr_case()
+    with matplotlib.rc_context({"axes.prop_cycle": cycler(color=["#123456", "#654321", "#abcdef"]),
+                                "font.size": 7.0}):
+        fig = ttr_figures(c)["forces"]()
+    assert fig.axes[0].get_lines()[0].get_color() == "#123456"
+    assert fig.axes[0].yaxis.label.get_fontsize() == 7.0
+
+
+def test_every_format_is_written_and_reproducible():
+    fig = ttr_figures(ttr_case())["f10"]()
+    for fmt, magic in (("png", b"\x89PNG"), ("svg", b"<?xml"), ("pdf", b"%PDF"), ("eps", b"%!PS")):
+        data = figure_bytes(fig, fmt)
+        assert data.startswith(magic)
+        # PostScript files carry the time they were written.
+        assert fmt == "eps" or figure_bytes(fig, fmt) == data
+    with pytest.raises(ValueError, match="expected one of png, svg, pdf, eps"):
+        figure_bytes(fig, "jpg")
+
+
+def test_ttr_command_writes_the_formats_asked(tmp_path, capsys):
+    out = tmp_path / "pdf"
+    assert main(["ttr", "--out", str(out), "--samples", "41", "--formats", "png,pdf"]) == 0
+    names = {p.name for p in out.iterdir()}
+    assert {"f10.pdf", "f10.png", "forces.pdf"} <= names and not any(n.endswith(".svg") for n in names)
+    with pytest.raises(SystemExit) as exc:
+        main(["ttr", "--out", str(tmp_path / "never"), "--formats", "png,jpg"])
+    assert exc.value.code == 2
+    assert "'jpg' is not a figure format; expected a comma-separated list of png, svg, pdf, eps" in \
+        capsys.readouterr().err
+    assert not (tmp_path / "never").exists()
+
+
+# -- weld -----------------------------------------------------------------------------------------
+
+@cache
+def weld_run(robot: str, seam: str, **time):
+    spec = load_weld(EXAMPLES / f"{seam}.toml", {"time": {k: (v, f"--{k}") for k, v in time.items()}})
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setitem(BUILTIN, "ur5_like", ur5_like)
+        return weld_command.compute(robot, spec)
+
+
+WELDS = [("ttr", "ttr_line", {}), ("ttr", "paper", {}), ("ur5_like", "line_zigzag", {"sample_rate": 50.0})]
+
+
+@pytest.mark.parametrize(("robot", "seam", "time"), WELDS, ids=[f"{r}-{s}" for r, s, _ in WELDS])
+def test_weld_figures_state_the_case_name_the_actuators_and_do_not_overlap(robot, seam, time):
+    run = weld_run(robot, seam, **time)
+    figs = {name: job() for name, job in weld_figures(run).items()}
+    assert {"joints", "forces", "power", "tip_path_3d", "diagnostics"} <= set(figs)
+    for name, fig in figs.items():
+        title = " ".join(fig.get_suptitle().split())
+        assert f"robot {run.robot.name}" in title and ("weave on" if run.spec.weave else "weave off") in title
+        assert "Fig." not in title
+        assert overlapping_texts(fig) == [], name
+        assert legends_over_data(fig) == [], name
+        every_line_is_reduced(fig)
+    units = {"prismatic": "N", "revolute": "N m"}
+    expected = [f"{name} [{units[b.joint.value]}]" for name, b in
+                zip(getattr(run.robot, "actuators", ()) or run.robot.joint_names, run.robot.bodies, strict=True)]
+    assert [ax.get_ylabel() for ax in figs["forces"].axes if ax.get_ylabel()] == expected
+
+
+def test_the_ur5_tip_curve_is_the_torch_tip():
+    run = weld_run("ur5_like", "line_zigzag", sample_rate=50.0)
+    fig = weld_figures(run)["tip_path_3d"]()
+    lines = {line.get_label(): line for line in fig.axes[0].get_lines()}
+    torch = lines["torch tip TCP"]
+    x, y, z = torch.get_data_3d()
+    assert np.allclose(np.column_stack([x, y, z]), run.tracked.position_0, atol=0)
+    assert "flange tool0" in lines
+    # The torch tip is 0.1 m below the flange all along (the tool points down).
+    fz = lines["flange tool0"].get_data_3d()[2]
+    assert np.allclose(np.asarray(fz) - np.asarray(z), 0.1, atol=1e-9)
+
+
+def test_a_long_weave_gets_a_detail_panel():
+    run = weld_run("ur5_like", "line_zigzag", sample_rate=50.0)
+    # 16 s of seam at 1.5 cycles/s: 24 cycles, more than a panel shows readably.
+    figs = weld_figures(run)
+    assert len(figs["forces"]().axes) == 12
+    plane = figs["tip_path_plane"]()
+    assert any("detail" in ax.get_title() for ax in plane.axes)
+
+
+def test_weld_command_files_are_small_and_in_the_formats_asked(tmp_path, monkeypatch):
+    monkeypatch.setitem(BUILTIN, "ur5_like", ur5_like)
+    out = tmp_path / "ur5"
+    assert main(["weld", "ur5_like", "--seam", str(EXAMPLES / "line_zigzag.toml"), "--out", str(out),
+                 "--rate", "50", "--formats", "svg,pdf"]) == 0
+    figures = [p for p in out.iterdir() if p.suffix in (".svg", ".pdf", ".png")]
+    assert {p.suffix for p in figures} == {".svg", ".pdf"} and len(figures) == 12
+    assert max(p.stat().st_size for p in figures) < MAX_FILE_BYTES
+
+
+def test_drawn_texts_are_what_the_renderer_draws():
+    fig = ttr_figures(ttr_case())["f10"]()
+    texts = [t for t, _ in drawn_texts(fig)]
+    assert "f10 [N]" in texts and "t [s]" in texts and any("Fig. 2" in t for t in texts)
+    # An overlap is found: a second title on the first.
+    fig.text(0.5, 0.97, fig.get_suptitle(), ha="center", va="top")
+    assert overlapping_texts(fig)
