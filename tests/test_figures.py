@@ -18,7 +18,6 @@ from hypothesis.extra.numpy import arrays
 
 from serialdyn.cli import main
 from serialdyn.commands import ttr as ttr_command
-from serialdyn.commands import weld as weld_command
 from serialdyn.dynamics import JointForces
 from serialdyn.figures import figure_bytes, render, ttr_figures, weld_figures
 from serialdyn.figures.check import drawn_texts, legends_over_data, overlapping_texts
@@ -27,6 +26,7 @@ from serialdyn.figures.reduce import envelope
 from serialdyn.motion.seamfile import load_weld
 from serialdyn.robots import BUILTIN
 from serialdyn.robots.ttr import Span, TTRParameters
+from serialdyn.weld import weld
 from tests.weld_robots import ur5_like
 
 EXAMPLES = Path(__file__).parents[1] / "examples" / "seams"
@@ -178,7 +178,7 @@ def weld_run(robot: str, seam: str, **time):
     spec = load_weld(EXAMPLES / f"{seam}.toml", {"time": {k: (v, f"--{k}") for k, v in time.items()}})
     with pytest.MonkeyPatch.context() as mp:
         mp.setitem(BUILTIN, "ur5_like", ur5_like)
-        return weld_command.compute(robot, spec)
+        return weld(robot, spec)
 
 
 WELDS = [("ttr", "ttr_line", {}), ("ttr", "paper", {}), ("ur5_like", "line_zigzag", {"sample_rate": 50.0})]
@@ -198,7 +198,7 @@ def test_weld_figures_state_the_case_name_the_actuators_and_do_not_overlap(robot
         every_line_is_reduced(fig)
     units = {"prismatic": "N", "revolute": "N m"}
     expected = [f"{name} [{units[b.joint.value]}]" for name, b in
-                zip(getattr(run.robot, "actuators", ()) or run.robot.joint_names, run.robot.bodies, strict=True)]
+                zip(run.robot.actuator_names, run.robot.bodies, strict=True)]
     assert [ax.get_ylabel() for ax in figs["forces"].axes if ax.get_ylabel()] == expected
 
 

@@ -18,8 +18,8 @@ from serialdyn.figures.core import (
     unit_label,
     window,
 )
-from serialdyn.figures.names import force_units
-from serialdyn.robots.ttr import FORCE_NAMES, ttr_robot
+from serialdyn.model import joint_units
+from serialdyn.robots.ttr import ttr_robot
 
 ORDINALS = ("first", "second", "third")
 PAPER_FIGURES = (2, 3, 4)
@@ -27,7 +27,8 @@ PAPER_FIGURES = (2, 3, 4)
 
 
 def _names(case) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    return FORCE_NAMES, force_units(ttr_robot(case.params))
+    robot = ttr_robot(case.params)
+    return robot.actuator_names, joint_units(robot).force
 
 
 def is_papers_case(case) -> bool:

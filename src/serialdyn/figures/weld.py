@@ -26,8 +26,8 @@ from serialdyn.figures.core import (
     unit_label,
     window,
 )
-from serialdyn.figures.names import actuator_names, force_units, position_units
 from serialdyn.figures.reduce import decimate_path
+from serialdyn.model import joint_units
 from serialdyn.motion.seams import plane_of
 
 SEAM_SAMPLES = 400
@@ -133,7 +133,7 @@ def joints_figure(run) -> Figure:
     """Joint values, rates and accelerations over time: one row per joint, three columns."""
     m, robot = run.motion, run.robot
     n = robot.n
-    units = position_units(robot)
+    units = joint_units(robot).position
     fig = new_figure(11.0, 1.5 * n + 1.3)
     axes = fig.subplots(n, 3, sharex=True, squeeze=False)
     times = _break_times(run)
@@ -157,7 +157,7 @@ def joints_figure(run) -> Figure:
 def forces_figure(run) -> Figure:
     """Actuator forces and torques over time, one panel each, labelled by actuator and unit."""
     robot = run.robot
-    names, units = actuator_names(robot), force_units(robot)
+    names, units = robot.actuator_names, joint_units(robot).force
     labels = [unit_label(a, u) for a, u in zip(names, units, strict=True)]
     return _time_panels(run, robot.n, run.forces.Q, labels, "Actuator forces and torques along the weld")
 
@@ -167,7 +167,7 @@ def power_figure(run) -> Figure:
     t, power = run.motion.t, run.sizing.power
     fig = new_figure(7.4, 4.2)
     ax = fig.subplots()
-    for j, name in enumerate(actuator_names(run.robot)):
+    for j, name in enumerate(run.robot.actuator_names):
         series(ax, t, power[:, j], color=color(j), linewidth=1.0, label=name)
     series(ax, t, power.sum(axis=1), color="k", linewidth=1.3, linestyle="--", label="total")
     ax.axhline(0.0, color="0.5", linewidth=0.6)
