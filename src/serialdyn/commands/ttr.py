@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from serialdyn.cli import CommandError
-from serialdyn.commands._figures import add_formats_argument
+from serialdyn.commands._figures import add_formats_argument, add_html_argument, finish
 from serialdyn.dynamics import JointForces, virtual_powers
 from serialdyn.figures.formats import DEFAULT_FORMATS
 from serialdyn.io.output import OutputError, check_writable, csv_bytes, write_folder
@@ -61,6 +62,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help=f"override a parameter (SI units); names: {', '.join(TTRParameters.names())}")
     add_formats_argument(p)
+    add_html_argument(p)
     p.set_defaults(func=run)
 
 
@@ -210,6 +212,12 @@ def render(case: TTRCase, formats: tuple[str, ...] = DEFAULT_FORMATS) -> dict[st
     return files
 
 
+def ttr_scene(case: TTRCase):
+    from serialdyn.report import ttr_scene as scene
+
+    return scene(case)
+
+
 def run(args: argparse.Namespace) -> int:
     params = parse_overrides(args.set)
     if args.samples is not None and args.samples < 1:
@@ -220,7 +228,7 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(str(exc)) from None
     case = compute(params, Span(args.span), not args.no_weaving, args.samples)
     try:
-        written = write_folder(args.out, render(case, args.formats))
+        written = write_folder(args.out, finish(render(case, args.formats), partial(ttr_scene, case), args.html))
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz = case.sizing

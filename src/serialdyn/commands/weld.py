@@ -10,14 +10,15 @@ all at once: a failure (an unreachable point, a joint limit, a singularity) writ
 from __future__ import annotations
 
 import argparse
+from functools import partial
 from pathlib import Path
 
 from serialdyn.cli import CommandError
-from serialdyn.commands._figures import add_formats_argument
+from serialdyn.commands._figures import add_formats_argument, add_html_argument, finish
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.dynamics import METHODS, Method
 from serialdyn.ik import IKError
-from serialdyn.io.output import OutputError, check_writable
+from serialdyn.io.output import OutputError, check_writable, write_folder
 from serialdyn.model import ModelError, joint_units
 from serialdyn.motion.seamfile import SeamFileError, load_weld
 from serialdyn.motion.weaving import Pattern
@@ -69,6 +70,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="inverse-dynamics method (default: virtual powers, eq. 20-21)")
     p.add_argument("--no-figures", action="store_true", help="write the tables and the summary only")
     add_formats_argument(p)
+    add_html_argument(p)
     p.set_defaults(func=run)
 
 
@@ -112,6 +114,12 @@ def overrides(args: argparse.Namespace) -> dict[str, dict]:
     return {"weave": weave, "time": time, "tool": tool}
 
 
+def weld_scene(result):
+    from serialdyn.report import weld_scene as scene
+
+    return scene(result)
+
+
 def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     try:
@@ -130,7 +138,9 @@ def run(args: argparse.Namespace) -> int:
     except (WeldError, ModelError) as exc:
         raise CommandError(str(exc)) from None
     try:
-        written = result.write(args.out, figures=not args.no_figures, formats=args.formats)
+        files = finish(result.files(figures=not args.no_figures, formats=args.formats), partial(weld_scene, result),
+                       args.html)
+        written = write_folder(args.out, files)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz = result.sizing

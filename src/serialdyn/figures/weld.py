@@ -303,7 +303,7 @@ def path_plane_figure(run) -> Figure:
         pad = 0.1 * max(x1 - x0, y1 - y0)
         dax.set_xlim(x0 - pad, x1 + pad)
         dax.set_ylim(y0 - pad, y1 + pad)
-        dax.set_aspect("equal", adjustable="datalim")
+        dax.set_aspect("equal", adjustable="box")
         dax.grid(True, alpha=0.3)
         dax.set_title(f"detail: {DETAIL_SHOWN:g} weave cycles", fontsize="small")
         dax.xaxis.set_major_locator(MaxNLocator(3))
