@@ -3,7 +3,7 @@ PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: run test lint docs bench bench-quick clean
+.PHONY: run test lint docs bench bench-quick clean browser
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -23,7 +23,17 @@ run: $(VENV)/.core
 lint: $(VENV)/.test
 	$(BIN)/ruff check .
 
-test: lint
+# The report's tests drive Debian's chromium (Playwright never downloads a browser here).
+CHROMIUM := /usr/bin/chromium
+
+browser:
+	@if [ ! -x $(CHROMIUM) ]; then \
+		echo "$(CHROMIUM) is missing: installing Debian's chromium for the browser tests"; \
+		if [ "$$(id -u)" = 0 ]; then apt-get update && apt-get install -y chromium; \
+		else echo "run as root: apt-get update && apt-get install -y chromium" >&2; exit 1; fi; \
+	fi
+
+test: lint browser
 	$(BIN)/python -m pytest
 
 docs: $(VENV)/.test

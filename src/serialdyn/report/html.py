@@ -122,7 +122,7 @@ _STYLE = """
 body { font-family: system-ui, -apple-system, "DejaVu Sans", sans-serif; margin: 0 1.5rem 2rem; color: #222; }
 h1 { font-size: 1.5rem; margin: 1rem 0 0.2rem; } .case { color: #555; margin: 0 0 0.8rem; }
 #main { display: grid; grid-template-columns: minmax(0, 1.15fr) minmax(0, 1fr); gap: 1rem; }
-#scene { height: 620px; border: 1px solid #ddd; }
+#robot3d { height: 620px; border: 1px solid #ddd; }
 .plot { height: 200px; border: 1px solid #eee; margin-bottom: 4px; }
 #controls { display: flex; align-items: center; gap: 0.8rem; margin: 0.6rem 0; }
 #readouts { display: flex; flex-wrap: wrap; gap: 0 2.5rem; }
@@ -147,7 +147,7 @@ _PAGE = """<!DOCTYPE html>
 <div id="controls"><button id="play" type="button">Play</button>
 <input id="slider" type="range" min="0" max="0" value="0" step="1" aria-label="time">
 <span id="time"></span><button id="view" type="button">Zoom on the seam</button></div>
-<div id="main"><div id="scene"></div><div id="plots">{plots}</div></div>
+<div id="main"><div id="robot3d"></div><div id="plots">{plots}</div></div>
 <div id="readouts"></div>
 <h2>Files</h2><ul class="files">{links}</ul>
 <h2>Summary</h2>
@@ -164,7 +164,7 @@ const F = D.t.length;
 const slider = document.getElementById("slider");
 const timeLabel = document.getElementById("time");
 const playButton = document.getElementById("play");
-const sceneDiv = document.getElementById("scene");
+const sceneDiv = document.getElementById("robot3d");
 const plotDivs = D.plots.map((_, k) => document.getElementById("plot" + k));
 const TIP_COLOR = "#ff00ff";
 const config = {displaylogo: false, responsive: true};
