@@ -17,7 +17,6 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from serialdyn.cli import main
-from serialdyn.commands import ttr as ttr_command
 from serialdyn.dynamics import JointForces
 from serialdyn.figures import figure_bytes, render, ttr_figures, weld_figures
 from serialdyn.figures.check import drawn_texts, legends_over_data, overlapping_texts
@@ -25,7 +24,8 @@ from serialdyn.figures.core import columns
 from serialdyn.figures.reduce import envelope
 from serialdyn.motion.seamfile import load_weld
 from serialdyn.robots import BUILTIN
-from serialdyn.robots.ttr import Span, TTRParameters
+from serialdyn.robots.ttr import Span, TTRParameters, ttr_robot
+from serialdyn.robots.ttr.case import paper_case
 from serialdyn.weld import weld
 from tests.weld_robots import ur5_like
 
@@ -83,7 +83,7 @@ def test_a_single_spike_among_millions_survives():
 
 @cache
 def ttr_case(span="quarter", weaving=True, samples=201, **params):
-    return ttr_command.compute(TTRParameters(**params), Span(span), weaving, samples)
+    return paper_case(TTRParameters(**params), Span(span), weaving, samples)
 
 
 def synthetic_ttr_case(n: int):
@@ -94,7 +94,8 @@ def synthetic_ttr_case(n: int):
     Q += 1e-3 * rng.standard_normal(Q.shape)
     forces = JointForces(t, Q, "synthetic", ("lambda10", "lambda21", "phi32"))
     motion = SimpleNamespace(t=t, samples=n)
-    return SimpleNamespace(params=TTRParameters(), span=Span.HALF, weaving=True, motion=motion, forces=forces)
+    return SimpleNamespace(params=TTRParameters(), span=Span.HALF, weaving=True, motion=motion, forces=forces,
+                           robot=ttr_robot())
 
 
 def test_files_stay_under_2_mb_at_five_million_samples():
@@ -241,3 +242,10 @@ def test_drawn_texts_are_what_the_renderer_draws():
     # An overlap is found: a second title on the first.
     fig.text(0.5, 0.97, fig.get_suptitle(), ha="center", va="top")
     assert overlapping_texts(fig)
+
+
+def test_joint_forces_plot_names_the_actuators():
+    fig = ttr_case().forces.plot()["forces"]
+    assert [ax.get_ylabel() for ax in fig.axes] == ["f10 [N]", "f21 [N]", "m32 [N m]"]
+    assert overlapping_texts(fig) == []
+    assert set(ttr_case().plot()) == {"forces", "f10", "f21", "m32"}

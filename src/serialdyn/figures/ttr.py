@@ -19,7 +19,6 @@ from serialdyn.figures.core import (
     window,
 )
 from serialdyn.model import joint_units
-from serialdyn.robots.ttr import ttr_robot
 
 ORDINALS = ("first", "second", "third")
 PAPER_FIGURES = (2, 3, 4)
@@ -27,8 +26,7 @@ PAPER_FIGURES = (2, 3, 4)
 
 
 def _names(case) -> tuple[tuple[str, ...], tuple[str, ...]]:
-    robot = ttr_robot(case.params)
-    return robot.actuator_names, joint_units(robot).force
+    return case.robot.actuator_names, joint_units(case.robot).force
 
 
 def is_papers_case(case) -> bool:

@@ -41,11 +41,13 @@ def _force_label(units: tuple[str, ...]) -> str:
 def ttr_scene(case) -> Scene:
     """The TTR robot along the paper's ellipse: O3 follows the seam (eq. 8-9), the electrode tip G
     weaves with phi32; singular instants of the tip's Jacobian (det J = 0) marked."""
-    from serialdyn.commands.ttr import POWER_NAMES
     from serialdyn.figures.ttr import case_text
-    from serialdyn.robots.ttr import FORCE_NAMES, JOINT_NAMES, ttr_robot
 
-    robot = ttr_robot(case.params)
+    robot = case.robot
+    n = robot.n
+    # ttr.csv: t, joint values, rates, accelerations, the tip, the forces, the powers, ..., detJ.
+    cols = case.columns()
+    joints, forces, powers = cols[1:1 + n], cols[4 + 3 * n:4 + 4 * n], cols[4 + 4 * n:4 + 5 * n]
     tip = robot.point("G")
     idx, origins, axes, tool = robot_poses(robot, case.motion, [tip])
     o3 = BodyPoint("O3", 2, np.zeros(3))
@@ -65,13 +67,13 @@ def ttr_scene(case) -> Scene:
         path_label="torch tip G",
         events=events,
         plots=[
-            Plot("Actuator forces (the paper's Figs. 2-4)", "ttr.csv", FORCE_NAMES,
+            Plot("Actuator forces (the paper's Figs. 2-4)", "ttr.csv", tuple(forces),
                  _force_label(joint_units(robot).force)),
-            Plot("Actuator powers Q dq", "ttr.csv", POWER_NAMES, "power [W]"),
-            Plot("det J of the tip's Jacobian (eq. 16)", "ttr.csv", ("detJ",), "det J [m]"),
+            Plot("Actuator powers Q dq", "ttr.csv", tuple(powers), "power [W]"),
+            Plot("det J of the tip's Jacobian (eq. 16)", "ttr.csv", (cols[-1],), "det J [m]"),
         ],
-        readout=[Plot("Values at the slider's time (ttr.csv)", "ttr.csv",
-                      ("t", *JOINT_NAMES, *FORCE_NAMES, *POWER_NAMES), "")],
+        readout=[Plot("Values at the slider's time (ttr.csv)", "ttr.csv", (cols[0], *joints, *forces, *powers),
+                      "")],
     )
 
 
