@@ -181,7 +181,7 @@ function robotXYZ(k) {
   const tool = D.tool[k];
   return [xyz(D.origins[k]), segments(D.axes[k]), xyz(tool), xyz([tool[tool.length - 1]])];
 }
-const EVENT_STYLE = {singular: ["#d62728", "x"], limit: ["#ff7f0e", "diamond"], step: ["#9467bd", "circle-open"]};
+const EVENT_STYLE = {singular: ["#d62728", "diamond"], limit: ["#ff7f0e", "square"], step: ["#9467bd", "cross"]};
 const traces = [];
 const [sx, sy, sz] = xyz(D.seam);
 traces.push({type: "scatter3d", mode: "lines", name: "seam (programmed)", x: sx, y: sy, z: sz,
