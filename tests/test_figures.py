@@ -27,6 +27,7 @@ from serialdyn.robots import BUILTIN
 from serialdyn.robots.ttr import Span, TTRParameters, ttr_robot
 from serialdyn.robots.ttr.case import paper_case
 from serialdyn.weld import weld
+from tests.test_io_urdf import UR5, robot_data
 from tests.weld_robots import ur5_like
 
 EXAMPLES = Path(__file__).parents[1] / "examples" / "seams"
@@ -182,10 +183,11 @@ def weld_run(robot: str, seam: str, **time):
         return weld(robot, spec)
 
 
-WELDS = [("ttr", "ttr_line", {}), ("ttr", "paper", {}), ("ur5_like", "line_zigzag", {"sample_rate": 50.0})]
+WELDS = [("ttr", "ttr_line", {}), ("ttr", "paper", {}), ("ur5_like", "line_zigzag", {"sample_rate": 50.0}),
+         (str(robot_data(UR5)), "line_zigzag", {"sample_rate": 20.0})]
 
 
-@pytest.mark.parametrize(("robot", "seam", "time"), WELDS, ids=[f"{r}-{s}" for r, s, _ in WELDS])
+@pytest.mark.parametrize(("robot", "seam", "time"), WELDS, ids=["ttr-line", "ttr-paper", "ur5_like", "ur5-urdf"])
 def test_weld_figures_state_the_case_name_the_actuators_and_do_not_overlap(robot, seam, time):
     run = weld_run(robot, seam, **time)
     figs = {name: job() for name, job in weld_figures(run).items()}
@@ -200,7 +202,7 @@ def test_weld_figures_state_the_case_name_the_actuators_and_do_not_overlap(robot
     units = {"prismatic": "N", "revolute": "N m"}
     expected = [f"{name} [{units[b.joint.value]}]" for name, b in
                 zip(run.robot.actuator_names, run.robot.bodies, strict=True)]
-    assert [ax.get_ylabel() for ax in figs["forces"].axes if ax.get_ylabel()] == expected
+    assert [" ".join(ax.get_ylabel().split()) for ax in figs["forces"].axes if ax.get_ylabel()] == expected
 
 
 def test_the_ur5_tip_curve_is_the_torch_tip():

@@ -7,9 +7,10 @@ from functools import partial
 from pathlib import Path
 
 from serialdyn.cli import CommandError
-from serialdyn.commands._figures import add_formats_argument, add_html_argument, finish
+from serialdyn.figures.options import add_formats_argument
 from serialdyn.io.output import OutputError, check_writable, write_folder
 from serialdyn.model import joint_units
+from serialdyn.report.options import add_html_argument, finish
 from serialdyn.robots.ttr import ParameterError, Span, TTRParameters
 from serialdyn.robots.ttr.case import paper_case
 

@@ -14,14 +14,15 @@ from functools import partial
 from pathlib import Path
 
 from serialdyn.cli import CommandError
-from serialdyn.commands._figures import add_formats_argument, add_html_argument, finish
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.dynamics import METHODS, Method
+from serialdyn.figures.options import add_formats_argument
 from serialdyn.ik import IKError
 from serialdyn.io.output import OutputError, check_writable, write_folder
 from serialdyn.model import ModelError, joint_units
 from serialdyn.motion.seamfile import SeamFileError, load_weld
 from serialdyn.motion.weaving import Pattern
+from serialdyn.report.options import add_html_argument, finish
 from serialdyn.weld import WeldError, weld
 from serialdyn.weld.pipeline import IK_CHOICES
 

@@ -157,8 +157,17 @@ def window(t: np.ndarray, lo: float, hi: float) -> slice:
     return slice(a, b)
 
 
+LABEL_WRAP = 16
+"""Longer axis labels put their unit on a second line: a URDF joint name and its unit
+(``shoulder_lift_joint [rad/s^2]``) would run past a panel's height."""
+
+
 def unit_label(name: str, unit: str) -> str:
-    return f"{name} [{unit}]" if unit else name
+    """``"name [unit]"``, on two lines when longer than :data:`LABEL_WRAP` characters."""
+    if not unit:
+        return name
+    sep = "\n" if len(name) + len(unit) + 3 > LABEL_WRAP else " "
+    return f"{name}{sep}[{unit}]"
 
 
 def color(k: int) -> str:
