@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import argparse
+from functools import partial
 from pathlib import Path
 
 from serialdyn.cli import CommandError
-from serialdyn.io.output import OutputError, check_writable
+from serialdyn.figures.options import add_formats_argument
+from serialdyn.io.output import OutputError, check_writable, write_folder
 from serialdyn.model import joint_units
+from serialdyn.report.options import add_html_argument, finish
 from serialdyn.robots.ttr import ParameterError, Span, TTRParameters
 from serialdyn.robots.ttr.case import paper_case
 
@@ -30,6 +33,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="number of time samples, ends included (default: 100 per second, 801 for the quarter)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help=f"override a parameter (SI units); names: {', '.join(TTRParameters.names())}")
+    add_formats_argument(p)
+    add_html_argument(p)
     p.set_defaults(func=run)
 
 
@@ -54,6 +59,12 @@ def parse_overrides(items: list[str]) -> TTRParameters:
         raise CommandError(f"--set: {exc}") from None
 
 
+def ttr_scene(case):
+    from serialdyn.report import ttr_scene as scene
+
+    return scene(case)
+
+
 def run(args: argparse.Namespace) -> int:
     params = parse_overrides(args.set)
     if args.samples is not None and args.samples < 1:
@@ -64,7 +75,8 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(str(exc)) from None
     case = paper_case(params, Span(args.span), not args.no_weaving, args.samples)
     try:
-        written = case.write(args.out)
+        files = finish(case.files(formats=args.formats), partial(ttr_scene, case), args.html)
+        written = write_folder(args.out, files)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz, units = case.sizing, joint_units(case.robot).force

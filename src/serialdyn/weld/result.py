@@ -9,6 +9,7 @@ import numpy as np
 
 from serialdyn.diagnostics import Continuity, LimitReport, Manipulability
 from serialdyn.dynamics import JointForces
+from serialdyn.figures.formats import DEFAULT_FORMATS
 from serialdyn.ik import IKSolution, ttr_geometry
 from serialdyn.io.motion_csv import force_header, joint_header
 from serialdyn.io.output import csv_bytes, write_folder
@@ -16,7 +17,6 @@ from serialdyn.kinematics import PointKinematics
 from serialdyn.model import Robot, joint_units
 from serialdyn.motion.core import Motion
 from serialdyn.motion.seamfile import WeldSpec
-from serialdyn.motion.seams import plane_of
 from serialdyn.motion.timelaws import Ramp, TravelLaw
 from serialdyn.motion.weaving import WeldPath
 from serialdyn.sizing import ActuatorSizing
@@ -128,56 +128,30 @@ class WeldResult:
             "diagnostics.csv": csv_bytes(diag_cols, diag),
         }
 
-    def files(self, figures: bool = True) -> dict[str, bytes]:
-        """Every output file in memory: the tables, ``summary.md`` and (with ``figures``) PNG and SVG figures."""
+    def files(self, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS) -> dict[str, bytes]:
+        """Every output file in memory: the tables, ``summary.md`` and (with ``figures``) the figures in
+        ``formats`` (:data:`serialdyn.figures.FORMATS`)."""
         out = {**self.tables(), "summary.md": self.summary_markdown().encode()}
         if figures:
-            from serialdyn.plots import render_figures
+            from serialdyn.figures import render, weld_figures
 
-            out.update(render_figures(self._figure_jobs()))
+            out.update(render(weld_figures(self), formats))
         return out
 
-    def write(self, out_dir: str | Path, figures: bool = True) -> list[Path]:
+    def write(self, out_dir: str | Path, figures: bool = True,
+              formats: tuple[str, ...] = DEFAULT_FORMATS) -> list[Path]:
         """Write :meth:`files` into the folder ``out_dir`` all at once; returns the paths written."""
-        return write_folder(Path(out_dir), self.files(figures))
+        return write_folder(Path(out_dir), self.files(figures, formats))
 
     # -- figures -------------------------------------------------------------------------------------
 
-    def _figure_jobs(self) -> dict:
-        from serialdyn import weldplots as wp
-
-        m, robot = self.motion, self.robot
-        units = joint_units(robot)
-        times = [e.t for e in self.continuity.events if e.kind != "weave"]
-        seam = self.spec.seam
-        seam_pts = seam.at_arc_length(np.linspace(0.0, seam.length, 400)).position
-        curves = [("seam", seam_pts), ("target", self.path.tool.position),
-                  (f"tracked point {self.ik.point.name}", self.tracked.position_0)]
-        tip_label = "tip" if robot.tip_point.name == "tip" else f"tip {robot.tip_point.name}"
-        if robot.tip_point.name != self.ik.point.name:
-            curves.append((tip_label, self.tip.position_0))
-        jobs = {
-            "joints": (wp.joint_motion_figure, (m.t, m.q, m.dq, m.ddq, robot.joint_names, units.position,
-                                                "joint motion", times)),
-            "forces": (wp.forces_figure, (m.t, self.forces.Q, robot.actuator_names, units.force, "actuator forces",
-                                          times)),
-            "power": (wp.power_figure, (m.t, self.sizing.power, robot.actuator_names, "actuator powers Q dq")),
-            "tip_path_3d": (wp.tip_path_3d_figure, (curves,)),
-            "diagnostics": (wp.diagnostics_figure, (
-                m.t, [(f"task ({self.ik.point.name})", self.task.value, self.task.singular.ratio),
-                      (f"{tip_label} (all joints)", self.tip_jacobian.value, self.tip_jacobian.singular.ratio)],
-                self.task.singular.rtol, [(x.t, x.event) for x in self.continuity.steps if x.kind != "weave"],
-                "manipulability and singularities")),
-        }
-        plane = plane_of(seam_pts)
-        if plane is not None:
-            jobs["tip_path_plane"] = (wp.tip_path_plane_figure, (plane, curves))
-        return jobs
-
     def plot(self) -> dict:
-        """The weld's figures as ``{name: matplotlib.figure.Figure}``: ``joints``, ``forces``, ``power``,
-        ``tip_path_3d``, ``diagnostics`` and ``tip_path_plane`` for a planar seam."""
-        return {name: build(*args) for name, (build, args) in self._figure_jobs().items()}
+        """The weld's figures as ``{name: matplotlib.figure.Figure}`` (:mod:`serialdyn.figures.weld`):
+        ``joints``, ``forces``, ``power``, ``tip_path_3d``, ``diagnostics`` and ``tip_path_plane`` for a
+        planar seam."""
+        from serialdyn.figures import weld_figures
+
+        return {name: build() for name, build in weld_figures(self).items()}
 
     # -- summary -------------------------------------------------------------------------------------
 
