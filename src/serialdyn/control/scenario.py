@@ -139,7 +139,7 @@ class Scenario:
 
     controller: Controller = field(default_factory=Controller)
     correction: SeamCorrection = field(default_factory=SeamCorrection)
-    encoders: Encoders = field(default_factory=Encoders)
+    encoders: Encoders = field(default_factory=lambda: Encoders(resolution=1e-6))
     seam_sensor: SeamSensor = field(default_factory=SeamSensor)
     mismatch: Mismatch = field(default_factory=lambda: Mismatch(mass=0.1))
     payload: float = 0.0
@@ -171,8 +171,8 @@ class Scenario:
 DEFAULT = Scenario()
 """The default of ``serialdyn track``: a 2 mm sideways seam shift at mid-weld, a true robot 10 %
 heavier than the model, computed torque at 1 kHz (``wn`` = 60 rad/s, ``zeta`` = 1), a 200 Hz seam
-sensor with 10 ms latency and 0.02 mm noise, seam correction with ``tau_c`` = 0.1 s, ideal
-encoders, the robot's default actuators, no friction."""
+sensor with 10 ms latency and 0.02 mm noise, seam correction with ``tau_c`` = 0.1 s, encoders
+of 1e-6 m or rad resolution, the robot's default actuators, no friction."""
 
 
 # -- TOML --------------------------------------------------------------------------------------------

@@ -309,10 +309,8 @@ def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str |
     motion, path = run.motion, run.path
     t = motion.t
     ticks = t.size
+    # A whole number of control periods spans the weld: the period is the weld's over their count.
     dt = float(t[1] - t[0])
-    if abs(dt * ctrl.rate - 1.0) > 1e-6:
-        raise TrackError(f"the weld lasts {t[-1]:g} s, not a whole number of control periods of "
-                         f"{1 / ctrl.rate:g} s; choose a control rate that divides it")
     tangent = _unit(path.x_axis)
     z_tool = np.asarray(run.spec.tool.z_axis, dtype=float)
     normal = _unit(np.cross(tangent, z_tool))

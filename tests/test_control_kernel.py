@@ -1,0 +1,49 @@
+"""The single-state kernel of the control loop against the vectorised dynamics and Jacobians."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from serialdyn.control._kernel import Kernel
+from serialdyn.dynamics.forward import bias_forces, mass_matrix
+from serialdyn.dynamics.newton_euler import newton_euler_forces
+from serialdyn.jacobians import point_jacobian_0
+from serialdyn.kinematics import point_kinematics
+from serialdyn.model import BodyPoint
+from serialdyn.motion.core import Motion
+from serialdyn.robots.random import random_chain
+from serialdyn.robots.ttr import ttr_robot
+from tests.helpers import RTOL_ROUNDING, assert_rel_close
+
+STATES = 5
+
+
+def _robots():
+    rng = np.random.default_rng(11)
+    yield "ttr", ttr_robot()
+    for n in (1, 2, 4, 6, 7):
+        yield f"random{n}", random_chain(rng, n)
+
+
+@pytest.mark.parametrize(("name", "robot"), list(_robots()), ids=lambda x: x if isinstance(x, str) else "")
+def test_kernel_matches_vectorised_recursion(name, robot):
+    rng = np.random.default_rng(3)
+    n = robot.n
+    q, dq, ddq = (rng.uniform(-1.5, 1.5, (STATES, n)) for _ in range(3))
+    kern = Kernel(robot)
+    M_ref = mass_matrix(robot, q)
+    h_ref = bias_forces(robot, q, dq)
+    Q_ref = newton_euler_forces(robot, q, dq, ddq)
+    tip = robot.tip_point
+    point = BodyPoint("P", tip.body, tip.position + rng.uniform(-0.2, 0.2, 3))
+    J_ref = point_jacobian_0(robot, Motion(np.arange(STATES, dtype=float), q, dq, ddq), point)[:, :3]
+    p_ref = point_kinematics(robot, Motion(np.arange(STATES, dtype=float), q, dq, ddq), point).position_0
+    for i in range(STATES):
+        M, h = kern.mass_and_bias(q[i], dq[i])
+        assert_rel_close(M, M_ref[i], RTOL_ROUNDING, f"{name}: M")
+        assert_rel_close(h, h_ref[i], RTOL_ROUNDING, f"{name}: h")
+        assert_rel_close(kern.inverse_dynamics(q[i], dq[i], ddq[i]), Q_ref[i], RTOL_ROUNDING, f"{name}: ID")
+        p, J = kern.point_and_jacobian(q[i], point.body, point.position)
+        assert_rel_close(p, p_ref[i], RTOL_ROUNDING, f"{name}: point")
+        assert_rel_close(J, J_ref[i], RTOL_ROUNDING, f"{name}: Jacobian")
