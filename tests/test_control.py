@@ -128,7 +128,7 @@ def test_computed_torque_joint_errors_follow_the_designed_second_order_response(
 def test_an_unactuated_chain_without_gravity_conserves_its_energy():
     rng = np.random.default_rng(5)
     base = random_chain(rng, 4)
-    robot = Robot(base.name, base.bodies, gravity=np.zeros(3), points=base.points, tip=base.tip)
+    robot = dataclasses.replace(base, gravity=np.zeros(3))
     n = robot.n
     chain = chain_arrays(robot)
     zeros = np.zeros(n)
@@ -222,7 +222,7 @@ def test_joint_limit_crossings_are_reported_with_their_time():
     base = ttr_robot()
     bodies = list(base.bodies)
     bodies[j] = dataclasses.replace(bodies[j], q_max=limit)
-    r = track(Robot(base.name, tuple(bodies), base.gravity, base.points, base.tip), PAPER, DEFAULT)
+    r = track(dataclasses.replace(base, bodies=tuple(bodies)), PAPER, DEFAULT)
     (crossing,) = r.limits
     assert crossing.joint == base.joint_names[j]
     assert crossing.t == free.t[np.flatnonzero(free.q[:, j] > limit)[0]]

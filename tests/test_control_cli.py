@@ -30,8 +30,8 @@ def test_track_the_papers_weld_writes_table_summary_and_figures(tmp_path, capsys
     assert sorted(p.name for p in out.iterdir()) == ["deviation.png", "forces.png", "path.png", "summary.md",
                                                      "track.csv"]
     header, data = _table(out / "track.csv")
-    for name in ("t [s]", "q_ref_lambda10 [m]", "q_meas_phi32 [rad]", "q_true_lambda21 [m]", "u_cmd_phi32 [N m]",
-                 "u_ideal_lambda10 [N]", "saturated_lambda10 [0/1]", "deviation_normal [mm]",
+    for name in ("t [s]", "q_ref_lambda10 [m]", "q_meas_phi32 [rad]", "q_true_lambda21 [m]", "u_cmd_m32 [N m]",
+                 "u_ideal_f10 [N]", "saturated_f10 [0/1]", "deviation_normal [mm]",
                  "deviation_binormal [mm]"):
         assert name in header
     assert data.shape == (8001, len(header))

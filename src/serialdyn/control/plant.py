@@ -20,6 +20,7 @@ SciPy's ``solve_ivp`` with any of its methods and tolerances.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -133,7 +134,7 @@ def true_robot(model: Robot, mismatch: Mismatch = Mismatch(), payload: Payload =
             m += payload.mass
         bodies.append(Body(b.name, b.joint, b.rotation, b.offset, m, com, inertia, b.joint_name,
                            b.q_min, b.q_max, b.dq_max, b.effort_max))
-    return Robot(model.name, tuple(bodies), model.gravity, model.points, model.tip)
+    return dataclasses.replace(model, bodies=tuple(bodies))
 
 
 @jit

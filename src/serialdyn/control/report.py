@@ -10,15 +10,14 @@ import numpy as np
 
 from serialdyn.control.track import SETTLING_BAND, TrackResult
 from serialdyn.io.output import csv_bytes
-from serialdyn.model import JointType
+from serialdyn.model import joint_units
 
 PNG_DPI = 150
 
 
-def _units(result: TrackResult) -> tuple[list[str], list[str]]:
-    q = ["m" if b.joint is JointType.PRISMATIC else "rad" for b in result.robot.bodies]
-    f = ["N" if b.joint is JointType.PRISMATIC else "N m" for b in result.robot.bodies]
-    return q, f
+def _units(result: TrackResult) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    units = joint_units(result.robot)
+    return units.position, units.force
 
 
 def table(result: TrackResult) -> tuple[list[str], np.ndarray]:
@@ -28,12 +27,14 @@ def table(result: TrackResult) -> tuple[list[str], np.ndarray]:
     qu, fu = _units(result)
     cols: list[str] = ["t [s]"]
     data: list[np.ndarray] = [result.t]
-    groups = (("q_prog", result.q_prog, qu), ("q_ref", result.q_ref, qu), ("q_meas", result.q_meas, qu),
-              ("q_true", result.q, qu), ("dq_true", result.dq, [u + "/s" for u in qu]),
-              ("u_cmd", result.command, fu), ("u_ideal", result.ideal, fu), ("u_applied", result.applied, fu),
-              ("saturated", result.saturated.astype(float), ["0/1"] * result.robot.n))
-    for prefix, values, units in groups:
-        for j, name in enumerate(result.robot.joint_names):
+    joints, actuators = result.robot.joint_names, result.robot.actuator_names
+    groups = (("q_prog", result.q_prog, qu, joints), ("q_ref", result.q_ref, qu, joints),
+              ("q_meas", result.q_meas, qu, joints), ("q_true", result.q, qu, joints),
+              ("dq_true", result.dq, [u + "/s" for u in qu], joints), ("u_cmd", result.command, fu, actuators),
+              ("u_ideal", result.ideal, fu, actuators), ("u_applied", result.applied, fu, actuators),
+              ("saturated", result.saturated.astype(float), ["0/1"] * result.robot.n, actuators))
+    for prefix, values, units, names in groups:
+        for j, name in enumerate(names):
             cols.append(f"{prefix}_{name} [{units[j]}]")
             data.append(values[:, j])
     cols += ["deviation_normal [mm]", "deviation_binormal [mm]"]
@@ -102,10 +103,10 @@ def summary_markdown(r: TrackResult) -> str:
         "",
         "## Actuators",
         "",
-        "| joint | limit | time at the limit [s] | peak command | net work [J] | driving work [J] |",
+        "| actuator | limit | time at the limit [s] | peak command | net work [J] | driving work [J] |",
         "|---|---|---|---|---|---|",
     ]
-    for j, name in enumerate(r.robot.joint_names):
+    for j, name in enumerate(r.robot.actuator_names):
         lines.append(f"| {name} | {_g(float(r.actuators.limit[j]))} {fu[j]} | {r.saturation_time[j]:.4g} | "
                      f"{np.abs(r.command[:, j]).max():.4g} {fu[j]} | {r.energy[j]:.4g} | {r.driving_energy[j]:.4g} |")
     lines += ["", f"Energy used by the actuators (driving work, all joints): {r.driving_energy.sum():.4g} J.", ""]
@@ -171,7 +172,7 @@ def forces_figure(r: TrackResult):
                             transform=ax.get_xaxis_transform(), label="saturated")
         for ts in r.shift_times:
             ax.axvline(ts, color="0.4", ls=":", lw=1.0)
-        ax.set_ylabel(f"{r.robot.joint_names[j]} [{fu[j]}]")
+        ax.set_ylabel(f"{r.robot.actuator_names[j]} [{fu[j]}]")
         ax.grid(alpha=0.3)
     axes[0].legend(fontsize=8, loc="best")
     axes[0].set_title("actuator forces: commanded against ideal", fontsize=10)

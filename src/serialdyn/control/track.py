@@ -9,6 +9,7 @@ references. :func:`track` returns a :class:`TrackResult` with every tick's value
 
 from __future__ import annotations
 
+import dataclasses
 import importlib
 import math
 from dataclasses import dataclass
@@ -261,15 +262,13 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 
 def _weld(robot, seam, rate: float, point: str | None):
-    """The programmed weld at the control rate: (robot, WeldRun)."""
-    from serialdyn.commands.weld import compute
-    from serialdyn.motion.seamfile import WeldSpec, load_weld
+    """The programmed weld sampled at the control rate (a :class:`serialdyn.weld.WeldResult`)."""
+    from serialdyn.motion.seamfile import WeldSpec
+    from serialdyn.weld import weld
 
     if isinstance(seam, WeldSpec):
-        spec = seam.__class__(**{**seam.__dict__, "sample_rate": float(rate)})
-    else:
-        spec = load_weld(seam, {"time": {"sample_rate": (float(rate), "--rate")}})
-    return compute(robot, spec, point)
+        return weld(robot, dataclasses.replace(seam, sample_rate=float(rate)), point=point)
+    return weld(robot, seam, point=point, time={"sample_rate": float(rate)})
 
 
 @dataclass(frozen=True)
@@ -297,6 +296,8 @@ class Prepared:
 def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str | None = None) -> Prepared:
     """Everything before the first tick: the programmed weld, the real seam, noise, gains, plant."""
     from serialdyn.ik import IKError
+    from serialdyn.model import PointError
+    from serialdyn.weld import WeldError
 
     sc = scenario
     ctrl: Controller = sc.controller
@@ -304,6 +305,8 @@ def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str |
         run = _weld(robot, seam, ctrl.rate, point)
     except IKError as exc:
         raise TrackError(f"the programmed seam cannot be followed: {exc}") from None
+    except (WeldError, PointError) as exc:
+        raise TrackError(str(exc).strip("'\"")) from None
     model = run.robot
     n = model.n
     motion, path = run.motion, run.path
