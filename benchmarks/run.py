@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from benchmarks import report, single_state, suite
+from benchmarks import control, report, single_state, suite
 from serialdyn.io.output import write_folder
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -59,12 +59,14 @@ def main(argv: list[str] | None = None) -> int:
 
     result = suite.run(config, progress)
     result["single_state"] = single_state.run(args.quick)
+    result["control"] = control.run(args.quick)
     written = write_folder(args.out, files(result))
     if not args.quick and args.out.resolve() == RESULTS:
         text = readme_with(report.markdown(result, "benchmarks/results/cost_growth.png"), README.read_text())
         written += write_folder(README.parent, {README.name: text.encode()})
     print(report.markdown(result))
     print(single_state.markdown(result["single_state"]))
+    print(control.markdown(result["control"]))
     print(f"wrote {', '.join(p.name for p in written)} to {args.out} in {time.perf_counter() - start:.0f} s")
     return 0
 

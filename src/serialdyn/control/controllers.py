@@ -32,7 +32,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from serialdyn.control._kernel import inverse_dynamics_one, jit, mass_and_bias, point_and_jacobian
+from serialdyn.control._kernel import inverse_dynamics_one, jit, point_and_jacobian
 
 INTEGRAL_RATIO = 4.0
 """PID: the integral pole ``wi`` is ``wn`` divided by this, slow enough to leave the PD's
@@ -182,14 +182,10 @@ def control_tick(i, dt, kind, model, tool_body, tool_point, kp, kd, ki, limit,
     qm = q_meas[i]
     dqm = dq_meas[i]
     if kind == 0:
-        mass_and_bias(rev, rot, off, mass, com, inertia, gravity, qm, dqm, M, h, a, r, work)
+        # M^(q_m) a + h^(q_m, dq_m) is the model's inverse dynamics at (q_m, dq_m, a): one recursion.
         for j in range(n):
             acc[j] = ddq_prog[i, j] + kd[j] * (dq_ref[i, j] - dqm[j]) + kp[j] * (q_ref[i, j] - qm[j])
-        for j in range(n):
-            u = h[j]
-            for k in range(n):
-                u += M[j, k] * acc[k]
-            command[i, j] = u
+        inverse_dynamics_one(rev, rot, off, mass, com, inertia, gravity, qm, dqm, acc, command[i], a, r, work)
     else:
         if kind == 1:
             for j in range(n):
