@@ -2,8 +2,8 @@
 
 ``python -m benchmarks.control [--quick]`` prints the table; ``benchmarks.run`` adds it to its
 report. Cases: the paper's TTR weld (8 s) and the UR5 along ``examples/seams/line_zigzag.toml``,
-both at 1 kHz under the default scenario with ideal actuators (so that MuJoCo, which integrates
-rigid bodies only, runs the same closed loop): computed torque with serialdyn's model, RK4 plant.
+both at 1 kHz under the default scenario with ideal actuators and exact encoders (so that MuJoCo,
+which integrates rigid bodies only, runs the same closed loop): computed torque with serialdyn's model, RK4 plant.
 
 - one tick: the model's ``M`` and ``h`` for one state (the compiled kernel, in a compiled loop),
   one plant period (four such evaluations), and the whole tick (controller and plant) as the
@@ -85,9 +85,10 @@ def _kernel_ns(robot, calls: int) -> tuple[float, float]:
 
 def case(name: str, robot, seam: Path, repeats: int, mujoco: bool = True) -> dict:
     """One robot's figures (plain data)."""
-    from serialdyn.control import DEFAULT, Actuators, prepare, simulate
+    from serialdyn.control import DEFAULT, Actuators, Encoders, prepare, simulate
 
-    sc = DEFAULT.replace(actuators=Actuators.ideal(robot.n))
+    # Exact encoders: a resolution rounds the two plants' round-off differences apart.
+    sc = DEFAULT.replace(actuators=Actuators.ideal(robot.n), encoders=Encoders())
     start = time.perf_counter()
     p = prepare(robot, seam, sc)
     prepare_s = time.perf_counter() - start

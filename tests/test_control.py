@@ -28,6 +28,7 @@ from serialdyn.control import (
 )
 from serialdyn.control._kernel import Kernel, chain_arrays
 from serialdyn.control.plant import Scratch, plant_rhs
+from serialdyn.io import load_robot
 from serialdyn.model import Robot
 from serialdyn.robots.random import random_chain
 from serialdyn.robots.ttr import TTRParameters, ttr_closed_form_forces, ttr_motion_at, ttr_robot, ttr_tip_closed_form
@@ -167,6 +168,19 @@ def test_mujoco_as_the_plant_gives_the_same_closed_loop(controller):
     assert np.abs(ours.dq - theirs.dq).max() <= MUJOCO_ATOL * 100
     assert np.abs(ours.deviation - theirs.deviation).max() <= MUJOCO_ATOL
     # the loop was exercised: the shift moved the tool by millimetres
+    assert ours.peak_deviation > 1e-3
+
+
+def test_mujoco_as_the_plant_of_a_six_joint_arm():
+    pytest.importorskip("mujoco")
+    from tests.test_io_urdf import UR5, robot_data
+
+    robot = load_robot(robot_data(UR5))
+    sc = DEFAULT.replace(actuators=_ideal(robot), encoders=Encoders(), mismatch=Mismatch(mass=0.1, com=-0.05))
+    p = prepare(robot, SEAMS / "line_zigzag.toml", sc)
+    ours, theirs = simulate(p), simulate(p, plant="mujoco")
+    assert np.abs(ours.q - theirs.q).max() <= MUJOCO_ATOL
+    assert np.abs(ours.deviation - theirs.deviation).max() <= MUJOCO_ATOL
     assert ours.peak_deviation > 1e-3
 
 

@@ -104,6 +104,6 @@ def run(args: argparse.Namespace) -> int:
                                                     f"the shift (designed {result.designed_settling_time:.4g} s)"))
     for x in result.limits:
         print(f"joint limit: {x.joint} crosses {x.limit:g} at t = {x.t:.6g} s")
-    print(f"{result.t[-1]:g} s of weld simulated in {result.elapsed:.3g} s ({result.realtime_ratio:.0f}x real time); "
-          f"wrote {len(written)} files to {args.out}")
+    print(f"{result.t[-1]:g} s of weld simulated in {result.elapsed:.3g} s ({result.realtime_ratio:.0f}x real time, "
+          f"{result.t[-1] / max(result.cpu_time, 1e-9):.0f}x in CPU time); wrote {len(written)} files to {args.out}")
     return 0

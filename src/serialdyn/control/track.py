@@ -92,6 +92,10 @@ class TrackResult:
     shift_times : tuple of float
         When each seam deviation starts, s.
     limits : tuple of JointLimitCrossing
+    actuators : Actuators
+        The plant's actuators (limits, time constants).
+    elapsed, cpu_time : float
+        Wall-clock and CPU seconds of the loop.
     """
 
     robot: Robot
@@ -120,6 +124,7 @@ class TrackResult:
     limits: tuple[JointLimitCrossing, ...]
     actuators: Actuators
     elapsed: float
+    cpu_time: float
 
     # -- metrics ---------------------------------------------------------------------------------
     @property
@@ -380,7 +385,7 @@ def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str |
                     binormal, shift_times, acts, friction)
 
 
-def _result(p: Prepared, rec: Records, done: int, elapsed: float) -> TrackResult:
+def _result(p: Prepared, rec: Records, done: int, elapsed: float, cpu_time: float) -> TrackResult:
     if not rec.ok[0]:
         raise TrackError(f"the plant failed at t = {p.t[done]:.6g} s (the integrator did not converge or the mass "
                          "matrix of the true robot is singular)")
@@ -402,7 +407,7 @@ def _result(p: Prepared, rec: Records, done: int, elapsed: float) -> TrackResult
         ideal=rec.ideal, applied=rec.applied, saturated=rec.saturated, deviation=rec.deviation,
         correction=rec.correction, tool=rec.tool, seam_programmed=p.seam_programmed, seam_real=p.seam_real,
         seam_normal=p.seam_normal, seam_binormal=p.seam_binormal,
-        shift_times=p.shift_times, limits=tuple(limits), actuators=p.actuators, elapsed=elapsed,
+        shift_times=p.shift_times, limits=tuple(limits), actuators=p.actuators, elapsed=elapsed, cpu_time=cpu_time,
     )
 
 
@@ -412,7 +417,7 @@ def simulate(p: Prepared, plant: str = "serialdyn") -> TrackResult:
     import time
 
     sc = p.scenario
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     if plant == "mujoco":
         if p.friction.any or np.any(p.actuators.time_constant) or np.any(p.inputs.force):
             raise TrackError("the MuJoCo plant takes ideal actuators, no friction and no tool force")
@@ -421,7 +426,7 @@ def simulate(p: Prepared, plant: str = "serialdyn") -> TrackResult:
         rec, done = run_rk4(p.inputs, p.ticks, sc.substeps)
     else:
         rec, done = run_solve_ivp(p.inputs, p.ticks, sc.integrator.value, sc.rtol, sc.atol)
-    return _result(p, rec, done, time.perf_counter() - start)
+    return _result(p, rec, done, time.perf_counter() - start, time.process_time() - cpu)
 
 
 def track(robot: Robot | str, seam, scenario: Scenario | str | Path | None = None, *, point: str | None = None,
@@ -448,9 +453,12 @@ def track(robot: Robot | str, seam, scenario: Scenario | str | Path | None = Non
 
     Examples
     --------
-    >>> from serialdyn.control import track, DEFAULT
-    >>> r = track("ttr", "examples/seams/paper.toml", DEFAULT)   # doctest: +SKIP
-    >>> round(r.settling_time(), 2)                              # doctest: +SKIP
+    >>> from serialdyn.control import DEFAULT, track
+    >>> r = track("ttr", "examples/seams/paper.toml", DEFAULT)
+    >>> r.q.shape, r.deviation.shape
+    ((8001, 3), (8001, 2))
+    >>> round(r.peak_deviation * 1e3, 1), round(r.settling_time(), 2)
+    (2.0, 0.21)
     """
     from serialdyn.control.scenario import load_scenario
 
