@@ -252,3 +252,6 @@ def test_noise_is_seeded():
     assert not np.array_equal(a.q, c.q)
     assert "settles in" in repr(a) and len(repr(a)) < 200
     assert a._repr_markdown_().startswith("# Seam tracking")
+    figures = a.plot()
+    assert sorted(figures) == ["deviation", "forces", "path"]
+    assert len(figures["forces"].axes) >= a.robot.n

@@ -85,15 +85,20 @@ def _cross(u0, u1, u2, v0, v1, v2):
 
 
 @jit
-def rnea(revolute, mass, com, inertia, a, r, g, dq, ddq, out, work, moving=True):
+def rnea(revolute, mass, com, inertia, a, r, g, dq, ddq, out, work, moving=True, first=0):
     """Joint forces ``out`` (n,) of one state by Newton-Euler, with placements ``a``, ``r`` already
     filled by :func:`placements`; ``g`` (3,) is gravity in T0 (zeros for none); ``work`` (n, 12).
-    ``moving=False`` says that ``dq`` is zero, and skips the velocity terms."""
+    ``moving=False`` says that ``dq`` is zero, and skips the velocity terms; ``first > 0`` says
+    moreover that gravity and the accelerations of the joints before ``first`` are zero, so that
+    the bodies before it stand still."""
     n = dq.shape[0]
     w0 = w1 = w2 = 0.0
     e0 = e1 = e2 = 0.0
     y0, y1, y2 = -g[0], -g[1], -g[2]
-    for k in range(n):
+    for k in range(first):
+        for c in range(6):
+            work[k, c] = 0.0
+    for k in range(first, n):
         # acceleration of O_k carried from O_{k-1}, still in frame k-1
         r0, r1, r2 = r[k, 0], r[k, 1], r[k, 2]
         d0, d1, d2 = _cross(e0, e1, e2, r0, r1, r2)
@@ -198,7 +203,7 @@ def mass_and_bias(revolute, rotation, offset, mass, com, inertia, gravity, q, dq
     zero[0] = zero[1] = zero[2] = 0.0
     for j in range(n):
         unit[j] = 1.0
-        rnea(revolute, mass, com, inertia, a, r, zero, still, unit, col, work, False)
+        rnea(revolute, mass, com, inertia, a, r, zero, still, unit, col, work, False, j)
         unit[j] = 0.0
         for i in range(n):
             M[i, j] = col[i]

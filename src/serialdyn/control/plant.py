@@ -165,7 +165,9 @@ def plant_rhs(chain, viscous, coulomb, smoothing, tau, command, u0, s, force, fo
     mass_and_bias(rev, rot, off, mass, com, inertia, gravity, q, dq, M, h, a, r, work)
     actuator_force(tau, command, u0, s, ddq)
     for j in range(n):
-        rhs[j] += ddq[j] - h[j] - viscous[j] * dq[j] - coulomb[j] * math.tanh(dq[j] / smoothing)
+        rhs[j] += ddq[j] - h[j] - viscous[j] * dq[j]
+        if coulomb[j] != 0.0:
+            rhs[j] -= coulomb[j] * math.tanh(dq[j] / smoothing)
     ok = cholesky_solve(M, rhs, ddq, L)
     for j in range(n):
         dy[j] = dq[j]

@@ -187,17 +187,16 @@ def path_figure(r: TrackResult):
     fig = Figure(figsize=(9, 7))
     ax1, ax2 = fig.subplots(2, 1, gridspec_kw={"height_ratios": [1.4, 1]})
     prog, real, tool = r.seam_programmed, r.seam_real, r.tool
-    # The seam's plane: its two directions of largest spread.
-    centred = prog - prog.mean(axis=0)
-    _, _, vt = np.linalg.svd(centred, full_matrices=False)
-    e1, e2 = vt[0], vt[1]
+    # The two axes of T0 along which the seam spreads most.
+    spread = np.ptp(np.vstack([prog, real, tool]), axis=0)
+    i1, i2 = sorted(np.argsort(spread)[-2:])
     for pts, style, label in ((prog, dict(color="0.5", ls="--"), "programmed seam"),
                               (real, dict(color="C2"), "real seam"), (tool, dict(color="C0", lw=0.9),
                                                                        f"tool ({r.point})")):
-        ax1.plot(pts @ e1 * 1e3, pts @ e2 * 1e3, label=label, **style)
+        ax1.plot(pts[:, i1] * 1e3, pts[:, i2] * 1e3, label=label, **style)
     ax1.set_aspect("equal", adjustable="datalim")
-    ax1.set_xlabel(f"along [{', '.join(f'{x:.2g}' for x in e1)}] [mm]")
-    ax1.set_ylabel(f"along [{', '.join(f'{x:.2g}' for x in e2)}] [mm]")
+    ax1.set_xlabel(f"{'xyz'[i1]}0 [mm]")
+    ax1.set_ylabel(f"{'xyz'[i2]}0 [mm]")
     ax1.legend(fontsize=8)
     ax1.grid(alpha=0.3)
     ax1.set_title("tool path against the real and the programmed seam", fontsize=10)
