@@ -51,12 +51,13 @@ def test_options_and_scenario_file_choose_the_loop(tmp_path, capsys):
     out = tmp_path / "pid"
     args = ["track", "ttr", "--seam", str(PAPER), "--scenario", str(SCENARIOS / "ttr_disturbed.toml"),
             "--controller", "pid", "--rate", "500", "--shift", "1", "--shift-at", "3", "--mass-mismatch", "0.2",
-            "--no-figures", "--out", str(out)]
+            "--integrator", "rk4", "--substeps", "3", "--no-figures", "--out", str(out)]
     assert main(args) == 0
     summary = (out / "summary.md").read_text()
     assert "pid at 500 Hz" in summary
     assert "steps by 1 mm along its normal from t = 3 s" in summary
     assert "mass +20%" in summary
+    assert "rk4, 3 steps per period" in summary
     assert sorted(p.name for p in out.iterdir()) == ["summary.md", "track.csv"]
     _, data = _table(out / "track.csv")
     assert data.shape[0] == 4001
@@ -107,6 +108,7 @@ def test_bad_scenarios_are_located(tmp_path, capsys, text, line, message):
     (["--seam", str(PAPER), "--rate", "0"], "controller rate: expected a number > 0"),
     (["--seam", str(PAPER), "--rate", "300"], "seam sensor rate 200 Hz: expected the control rate (300 Hz) divided"),
     (["--seam", str(PAPER), "--wn", "-1"], "controller wn: expected a number > 0"),
+    (["--seam", str(PAPER), "--substeps", "0"], "substeps: expected a whole number >= 1"),
     (["--seam", str(PAPER), "--point", "Z9"], "Z9"),
 ])
 def test_bad_options_fail_clearly_and_write_nothing(tmp_path, capsys, args, message):

@@ -19,6 +19,7 @@ DEFAULT_OUT = Path("out/track")
 
 def register(sub: argparse._SubParsersAction) -> None:
     from serialdyn.control.controllers import ControllerKind
+    from serialdyn.control.scenario import Integrator
 
     p = sub.add_parser(
         "track",
@@ -42,6 +43,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--mass-mismatch", type=float, metavar="FRACTION", help="true masses over the model's, minus 1")
     p.add_argument("--no-correction", action="store_true", help="switch the seam-correction loop off")
     p.add_argument("--seed", type=int, help="seed of the sensors' noise")
+    p.add_argument("--integrator", choices=[k.value for k in Integrator],
+                   help="the plant's integrator: fixed-step rk4 (compiled) or a solve_ivp method")
+    p.add_argument("--substeps", type=int, metavar="K", help="rk4 steps per control period")
     p.add_argument("--point", help="the tracked point (default: the seam file's; O3 for ttr; the tip otherwise)")
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
                    help=f"output folder (default {DEFAULT_OUT})")
@@ -71,8 +75,9 @@ def scenario_from_args(args: argparse.Namespace):
                             else Mismatch(mass=args.mass_mismatch))
         if args.no_correction:
             sc = sc.replace(correction=SeamCorrection(0.0, sc.correction.rate_limit))
-        if args.seed is not None:
-            sc = sc.replace(seed=args.seed)
+        for key in ("seed", "integrator", "substeps"):
+            if getattr(args, key) is not None:
+                sc = sc.replace(**{key: getattr(args, key)})
     except ValueError as exc:
         raise CommandError(str(exc)) from None
     return sc
