@@ -255,3 +255,14 @@ def test_noise_is_seeded():
     figures = a.plot()
     assert sorted(figures) == ["deviation", "forces", "path"]
     assert len(figures["forces"].axes) >= a.robot.n
+
+
+def test_the_correction_is_rate_limited():
+    limit = 0.004
+    sc = DEFAULT.replace(correction=SeamCorrection(0.1, limit))
+    r = track("ttr", PAPER, sc)
+    speed = np.linalg.norm(np.diff(r.correction, axis=0), axis=1) / r.dt
+    assert speed.max() <= limit * (1 + 1e-9)
+    assert speed.max() >= 0.99 * limit
+    # at 4 mm/s the 2 mm shift takes at least half a second to correct
+    assert r.settling_time() > 0.45
