@@ -266,3 +266,22 @@ def test_the_correction_is_rate_limited():
     assert speed.max() >= 0.99 * limit
     # at 4 mm/s the 2 mm shift takes at least half a second to correct
     assert r.settling_time() > 0.45
+
+
+def test_without_numba_the_same_code_runs_interpreted_with_the_same_result(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    script = tmp_path / "run.py"
+    script.write_text(
+        "import sys, numpy as np\n"
+        "from serialdyn.control import DEFAULT, Controller, SeamSensor, track\n"
+        "sc = DEFAULT.replace(controller=Controller(rate=100.0), seam_sensor=SeamSensor(rate=100.0))\n"
+        f"np.save(sys.argv[1], track('ttr', {str(PAPER)!r}, sc).q)\n")
+    env = {**os.environ, "NUMBA_DISABLE_JIT": "1"}
+    res = subprocess.run([sys.executable, str(script), str(tmp_path / "q.npy")], env=env, capture_output=True,
+                         text=True, timeout=600, check=False)
+    assert res.returncode == 0, res.stderr
+    sc = DEFAULT.replace(controller=Controller(rate=100.0), seam_sensor=SeamSensor(rate=100.0))
+    assert np.abs(np.load(tmp_path / "q.npy") - track("ttr", PAPER, sc).q).max() <= 1e-12
