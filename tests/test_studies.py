@@ -236,3 +236,12 @@ def test_the_weave_frequency_of_the_study_replaces_the_seam_files(tmp_path):
         run = compute(ttr_robot(TTRParameters(m3=2.0)), spec)
         m32 = ttr_closed_form_forces(TTRParameters(m3=2.0), run.motion).Q[:, 2]
         assert_rel_close(c["peak.phi32"][row], np.abs(m32).max(), RTOL_ROUNDING, f"peak m32 at {nu} Hz")
+
+
+def test_progress_shows_on_a_terminal_only(tmp_path, capsys):
+    path = write(tmp_path, "[variables]\nttr.m3 = [1.5, 2.0, 2.5]\n[weld]\nsample_rate = 5\n")
+    sweep("ttr", TTR_LINE, path, workers=0, progress=True)
+    err = capsys.readouterr().err
+    assert "3/3" in err and "variant" in err
+    sweep("ttr", TTR_LINE, path, workers=0)
+    assert capsys.readouterr().err == "", "stderr is not a terminal under pytest: no bar"

@@ -9,7 +9,7 @@ import sys
 
 from serialdyn import __version__
 
-COMMANDS = ("ttr", "invdyn", "check", "weld", "symbolic", "opcount")
+COMMANDS = ("ttr", "invdyn", "check", "weld", "symbolic", "opcount", "sweep")
 
 
 class CommandError(Exception):

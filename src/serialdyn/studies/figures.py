@@ -84,9 +84,7 @@ def map_figure(maps: Sequence[Map], units: dict[str, str], bounds: dict[str, tup
 def _cmap():
     import matplotlib
 
-    cmap = matplotlib.colormaps["viridis"].copy()
-    cmap.set_bad("0.9")
-    return cmap
+    return matplotlib.colormaps["viridis"].with_extremes(bad="0.9")
 
 
 def _edges(c: np.ndarray) -> np.ndarray:

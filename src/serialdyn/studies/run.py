@@ -248,9 +248,10 @@ def _run_on_dask(client, workers, ctx, fp, todo, one, task_seconds, batch_size, 
         from serialdyn.parallel import cpu_count
 
         # One single-threaded process per CPU: the evaluation is NumPy on small arrays, where
-        # processes scale and threads contend for the GIL. No dashboard: its port may be taken.
+        # processes scale and threads contend for the GIL. The scheduler's web server takes a free port:
+        # the usual 8787 may be another cluster's.
         cluster = LocalCluster(n_workers=workers or cpu_count(), threads_per_worker=1, processes=True,
-                               dashboard_address=None)
+                               dashboard_address=":0")
         client = Client(cluster)
     futures = []
     try:
