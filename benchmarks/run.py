@@ -50,6 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.run", description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes: a check that finishes in under a minute")
     parser.add_argument("--out", type=Path, default=RESULTS, help=f"results folder (default {RESULTS})")
+    parser.add_argument("--sweep", action="store_true", help="then the sweeps on Dask (python -m benchmarks.sweep)")
     args = parser.parse_args(argv)
     config = suite.QUICK if args.quick else suite.FULL
     start = time.perf_counter()
@@ -64,6 +65,10 @@ def main(argv: list[str] | None = None) -> int:
         written += write_folder(README.parent, {README.name: text.encode()})
     print(report.markdown(result))
     print(f"wrote {', '.join(p.name for p in written)} to {args.out} in {time.perf_counter() - start:.0f} s")
+    if args.sweep:
+        from benchmarks import sweep
+
+        sweep.main(["--quick"] * args.quick + ["--out", str(args.out)])
     return 0
 
 

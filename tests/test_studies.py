@@ -245,3 +245,34 @@ def test_progress_shows_on_a_terminal_only(tmp_path, capsys):
     assert "3/3" in err and "variant" in err
     sweep("ttr", TTR_LINE, path, workers=0)
     assert capsys.readouterr().err == "", "stderr is not a terminal under pytest: no bar"
+
+
+@pytest.mark.parametrize("path", sorted((EXAMPLES / "studies").glob("*.toml")), ids=lambda p: p.name)
+def test_every_example_study_file_is_valid(path):
+    from serialdyn.studies import load_study
+
+    study = load_study(path)
+    assert study.variables and study.objectives
+
+
+def test_the_ttr_example_study_finds_the_weave_frequency_of_least_torque(tmp_path):
+    """At the weave's edge (phi32 = 2 phi*) the arm's inertial torque J3 ddphi32 = -J3 phi* w^2 opposes
+    gravity's m3 g l3/2 sin(phi32); at its middle it adds to nothing: so the peak of m32 first falls with
+    the frequency, then grows (eq. 21)."""
+    result = sweep("ttr", TTR_LINE, EXAMPLES / "studies" / "ttr_weave_frequency.toml", workers=0)
+    c = result.columns
+    assert result.variants == 24 and c["reachable"].all()
+    row = result.best()["peak.phi32"]
+    assert c["ttr.m3"][row] == 1.5, "the lighter arm needs less torque"
+    peak = c["peak.phi32"][c["ttr.m3"] == 1.5]
+    assert 0 < np.argmin(peak) < peak.size - 1, "m32 has a minimum inside the frequency range"
+    assert "SweepResult('TTR weave frequency and arm mass': 24 variants, 24 reachable, 24 feasible" in repr(result)
+    assert result._repr_markdown_().startswith("# Sweep: TTR weave frequency and arm mass")
+    assert set(result.plot()) == {"pareto", "map"}
+    written = result.write(tmp_path / "out", weld_figures=False)
+    names = {p.name for p in written}
+    assert {"results.parquet", "results.csv", "best.csv", "summary.md", "pareto.png", "map.svg", "forces.csv",
+            "variant.json"} <= names
+    header = (tmp_path / "out" / "results.csv").read_text().splitlines()[0]
+    assert '"weave.frequency [1/s]","ttr.m3 [kg]","reachable","failure","samples","reached"' in header
+    assert '"peak.phi32 [N m]"' in header

@@ -143,7 +143,7 @@ def test_two_workers_give_the_serial_table_bit_for_bit(client, files):
     serial = sweep("ttr", TTR_LINE, files / "ttr.toml", workers=0)
     parallel = sweep("ttr", TTR_LINE, files / "ttr.toml", client, out=files / "out", batch_size=1)
     assert parallel.workers == 2
-    assert len(parallel.task_seconds) == 7, "the first variant is timed here, the others are 7 tasks"
+    assert len(parallel.task_seconds) == 5, "three variants are timed here, the others are 5 tasks"
     assert table_bits(parallel) == table_bits(serial)
     assert sorted(stored_ids(files / "out")) == list(range(8))
 
@@ -170,7 +170,7 @@ def test_a_worker_killed_mid_sweep_loses_no_variant(files):
         killed = []
 
         def kill_one(done: int, total: int) -> None:
-            if done == 3 and not killed:
+            if done == 5 and not killed:
                 # The worker that has a task running now: its batch is lost mid-way.
                 busy = [w for w, tasks in client.processing().items() if tasks] or list(pids)
                 killed.append(pids[busy[0]])
@@ -188,14 +188,14 @@ def test_resume_completes_an_interrupted_sweep_without_recomputing(client, files
     out = files / "out"
 
     def interrupt(done: int, total: int) -> None:
-        if done >= 3:
+        if done >= 5:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
         sweep("ttr", TTR_LINE, files / "ttr.toml", client, out=out, batch_size=1, on_batch=interrupt)
     first = {p.name: p.read_bytes() for p in (out / "variants").glob("part-*.parquet")}
     kept = stored_ids(out)
-    assert 3 <= len(kept) < 8 and len(set(kept)) == len(kept)
+    assert 5 <= len(kept) < 8 and len(set(kept)) == len(kept)
 
     result = sweep("ttr", TTR_LINE, files / "ttr.toml", client, out=out, resume=True, batch_size=1)
     assert sorted(result.stored.tolist()) == sorted(kept)

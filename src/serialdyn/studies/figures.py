@@ -23,7 +23,9 @@ def pareto_figure(x: np.ndarray, y: np.ndarray, labels: tuple[str, str], reachab
     fig.subplots_adjust(left=0.15, right=0.97, bottom=0.12, top=0.9)
     ax = fig.subplots()
     other = reachable & ~feasible
-    ax.scatter(x[other], y[other], s=14, facecolors="none", edgecolors="0.6", label="reachable, a constraint fails")
+    if other.any():
+        ax.scatter(x[other], y[other], s=14, facecolors="none", edgecolors="0.6",
+                   label="reachable, a constraint fails")
     ax.scatter(x[feasible], y[feasible], s=14, color="C0", label="feasible")
     if front.size:
         ax.plot(x[front], y[front], "-o", color="C3", markersize=5, linewidth=1.2, label="Pareto front")
@@ -40,12 +42,12 @@ def pareto_figure(x: np.ndarray, y: np.ndarray, labels: tuple[str, str], reachab
 
 def map_figure(maps: Sequence[Map], units: dict[str, str], bounds: dict[str, tuple[float, float]],
                best: tuple[float, float] | None, title: str) -> Figure:
-    """One panel per metric over the two variables, coloured over the metric's ``bounds`` where they are
-    finite (reached: 0 to 1); a cross where no variant qualifies (out of reach, or a constraint fails),
-    a star on the best variant."""
+    """One panel per metric over the two variables; ``bounds`` fixes the colour range of a metric (reached:
+    0 to 1), the others span their values. A cross where no variant qualifies (out of reach, or a
+    constraint fails), a star on the best variant."""
     n = len(maps)
-    fig = Figure(figsize=(4.6 * n + 0.6, 4.4))
-    fig.subplots_adjust(left=0.1 if n > 1 else 0.16, right=0.97, bottom=0.13, top=0.84, wspace=0.35)
+    fig = Figure(figsize=(4.6 * n + 0.6, 4.8))
+    fig.subplots_adjust(left=0.1 if n > 1 else 0.16, right=0.97, bottom=0.2, top=0.86, wspace=0.35)
     axes = fig.subplots(1, n, squeeze=False)[0]
     for ax, m in zip(axes, maps, strict=True):
         label = _label(m.metric, units.get(m.metric, ""))
@@ -75,8 +77,14 @@ def map_figure(maps: Sequence[Map], units: dict[str, str], bounds: dict[str, tup
         ax.set_ylabel(_label(m.y_name, units.get(m.y_name, "")))
         ax.set_title(label, fontsize=10)
         ax.set_aspect("equal" if units.get(m.x_name) == units.get(m.y_name) == "m" else "auto")
-        if ax is axes[0]:
-            ax.legend(fontsize=7, loc="lower left", framealpha=0.8)
+    handles, labels = axes[0].get_legend_handles_labels()
+    for ax in axes[1:]:
+        for h, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            if label not in labels:
+                handles.append(h)
+                labels.append(label)
+    if handles:
+        fig.legend(handles, labels, loc="lower center", ncol=len(handles), fontsize=8, frameon=False)
     fig.suptitle(title, fontsize=11)
     return fig
 

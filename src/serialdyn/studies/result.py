@@ -229,7 +229,7 @@ class SweepResult:
             row = self.best_row()
             x, y = self.study.map
             spot = None if row is None else (float(cols[x][row]), float(cols[y][row]))
-            bounds = {m: (x.low, x.high) for m, x in self.metrics.items()}
+            bounds = {"reached": (0.0, 1.0)}
             out["map"] = F.map_figure(maps, units, bounds, spot, title)
         return out
 

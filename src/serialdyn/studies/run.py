@@ -8,7 +8,7 @@ of one single-threaded worker process per CPU. ``workers=0`` evaluates in this p
 - The study's context (robot, seam file, settings) is pickled once, scattered to every worker, and
   unpickled once per worker (cached by its fingerprint), whatever the number of tasks.
 - Variants are grouped into batches that last about ``task_seconds`` (1 s by default) each, judged
-  from a first variant timed here, so that Dask's per-task overhead (about a millisecond) stays
+  from three variants timed here, so that Dask's per-task overhead (about a millisecond) stays
   negligible; the batches are small enough that every worker gets several.
 - Each finished batch becomes one Parquet file of the dataset at once (:mod:`.dataset`), in the order
   the batches finish; a worker that dies mid-batch has its batch run again elsewhere by Dask, and only
@@ -41,6 +41,9 @@ from serialdyn.studies.variant import Context, check, evaluate, metrics
 
 TASK_SECONDS = 1.0
 """Aimed duration of one task: Dask's overhead per task is about 1 ms, so this keeps it near 0.1 %."""
+
+PROBES = 3
+"""Variants timed on the client before the others are batched."""
 
 TASKS_PER_WORKER = 4
 """At least this many batches per worker when the study is small, so that the load evens out."""
@@ -152,7 +155,7 @@ def sweep(robot: Robot | str, seam: str | Path, study: Study | str | Path, clien
     task_seconds : float
         Aimed duration of one task.
     batch_size : int, optional
-        Variants per task (default: from ``task_seconds`` and a first variant timed here).
+        Variants per task (default: from ``task_seconds`` and three variants timed here).
     progress : bool, optional
         Show a progress bar on stderr (default: when stderr is a terminal).
     on_batch : callable, optional
@@ -198,23 +201,29 @@ def sweep(robot: Robot | str, seam: str | Path, study: Study | str | Path, clien
             on_batch(len(stored) + len(rows), len(values))
 
     n_workers = 0
+    probes = min(PROBES, len(todo))
     try:
+        one = 0.0
         if todo:
-            # The first variant, timed here, sets the batch size (and fails here, with a traceback a
-            # user can read, if the evaluation itself is broken).
-            first = time.perf_counter()
-            probe = row_of(ctx, *todo[0])
-            took = time.perf_counter() - first
-            store([probe], took)
-            todo = todo[1:]
+            # A few variants spread over the design, timed here, set the batch size (their median, as an
+            # unreachable pose fails in a fraction of a reachable one's time); a broken evaluation fails
+            # here, with a traceback a user can read.
+            picks = sorted({0, len(todo) // 2, len(todo) - 1})[:PROBES]
+            times = []
+            for k in picks:
+                first = time.perf_counter()
+                probe = row_of(ctx, *todo[k])
+                times.append(time.perf_counter() - first)
+                store([probe], times[-1])
+            one = float(np.median(times))
+            todo = [x for k, x in enumerate(todo) if k not in picks]
         if todo:
             if client is None and workers == 0:
-                size = batch_size or _batch_size(seconds[0], task_seconds, len(todo), 1)
+                size = batch_size or _batch_size(one, task_seconds, len(todo), 1)
                 for k in range(0, len(todo), size):
                     store(*run_batch(fp, pickle.dumps(ctx), todo[k:k + size]))
             else:
-                n_workers = _run_on_dask(client, workers, ctx, fp, todo, seconds[0], task_seconds, batch_size,
-                                         store)
+                n_workers = _run_on_dask(client, workers, ctx, fp, todo, one, task_seconds, batch_size, store)
     finally:
         bar.close()
     if dataset is not None:
@@ -226,7 +235,7 @@ def sweep(robot: Robot | str, seam: str | Path, study: Study | str | Path, clien
     return SweepResult(
         study=ctx.study, context=ctx, table=table, metrics=mets,
         computed=np.array(sorted(r["variant"] for r in rows), dtype=np.int64), stored=stored,
-        task_seconds=np.array(seconds[1:] if len(seconds) > 1 else seconds), workers=n_workers,
+        task_seconds=np.array(seconds[probes:] if len(seconds) > probes else seconds), workers=n_workers,
         elapsed=time.perf_counter() - started, fingerprint=fp,
     )
 
