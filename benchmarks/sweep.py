@@ -104,6 +104,31 @@ def part_write_cost(result, parts: int = 30) -> float:
         return (time.perf_counter() - start) / parts
 
 
+def _pool_chunk(args) -> int:
+    robot, seam, study, ids = args
+    from serialdyn.studies.design import variant_values
+    from serialdyn.studies.run import make_context, row_of
+
+    ctx = make_context(robot, seam, study)
+    values = variant_values(ctx.study)
+    for i in ids:
+        row_of(ctx, i, values[i])
+    return len(ids)
+
+
+def pool_rate(robot, seam: Path, study: Path, workers: int, variants: int) -> float:
+    """Variants per second of the same evaluations in a plain ``multiprocessing`` pool (spawned and
+    warmed up before the clock starts): what the machine gives, without Dask."""
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        pool.map(_pool_chunk, [(robot, seam, study, [0])] * workers)
+        chunks = [(robot, seam, study, list(range(k, variants, workers))) for k in range(workers)]
+        start = time.perf_counter()
+        done = sum(pool.map(_pool_chunk, chunks))
+        return done / (time.perf_counter() - start)
+
+
 def run_case(name: str, robot, seam: Path, study: Path, workers: tuple[int, ...]) -> dict:
     from distributed import Client, LocalCluster
 
@@ -125,24 +150,26 @@ def run_case(name: str, robot, seam: Path, study: Path, workers: tuple[int, ...]
             if w == max(workers):
                 run["dask_overhead_s"] = dask_overhead(client)
                 run["part_write_s"] = part_write_cost(result)
-            out["runs"].append(run)
+        run["pool_variants_per_s"] = pool_rate(robot, seam, study, w, result.variants)
+        out["runs"].append(run)
     one = next(r for r in out["runs"] if r["workers"] == 1)
     for r in out["runs"]:
         r["speedup"] = r["variants_per_s"] / one["variants_per_s"]
+        r["pool_speedup"] = r["pool_variants_per_s"] / one["pool_variants_per_s"]
     return out
 
 
 def estimate(case: dict, workers: int = ESTIMATE_WORKERS, poses: int = ESTIMATE_POSES) -> dict:
     """Speed-up of a ``poses``-variant study on ``workers`` workers, from the measured cost of one variant
-    ``v``, Dask's cost per task ``o`` and the client's cost per stored part ``w``.
+    ``v`` (on one worker, alone), Dask's cost per task ``o`` and the client's cost per stored part ``w``.
 
     Tasks of ``b = ceil(1 s / v)`` variants last ``d = b v``; the scheduler and the client handle one task
     at a time, so the cluster finishes at most one task per ``c = max(o, w)`` seconds while the workers
     together finish ``W / d``: ``S = min(W, d / c)``, and the efficiency ``S / W`` is about
     ``1 / (1 + W c / d)`` near the knee. The last wave of ``ceil(B / W)`` adds at most one task's time.
     """
-    last = case["runs"][-1]
-    v, o, w = last["variant_s"], last["dask_overhead_s"], last["part_write_s"]
+    one, last = case["runs"][0], case["runs"][-1]
+    v, o, w = one["variant_s"], last["dask_overhead_s"], last["part_write_s"]
     b = max(1, math.ceil(1.0 / v))
     d = b * v
     tasks = math.ceil(poses / b)
@@ -164,35 +191,44 @@ def markdown(result: dict) -> str:
              "`serialdyn.studies.sweep` on a LocalCluster of single-threaded worker processes, started and warmed "
              "up before the clock starts; the time includes the three variants timed on the client, the Parquet "
              "dataset and the table read back.", "",
-             "| case | variants | workers | time [s] | variants/s | tasks | median task [s] | speed-up |",
-             "|---|---|---|---|---|---|---|---|"]
+             "The process pool runs the same evaluations in a plain `multiprocessing` pool of as many "
+             "processes: what the machine gives without Dask.", "",
+             "| case | variants | workers | time [s] | variants/s | tasks | median task [s] | speed-up | "
+             "process pool: variants/s | speed-up |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for case in result["cases"]:
         for r in case["runs"]:
             lines.append(f"| {case['case']} | {r['variants']} | {r['workers']} | {r['seconds']:.2f} | "
                          f"{r['variants_per_s']:.2f} | {r['tasks']} | {r['task_median_s']:.3f} | "
-                         f"{r['speedup']:.2f}x |")
+                         f"{r['speedup']:.2f}x | {r['pool_variants_per_s']:.2f} | {r['pool_speedup']:.2f}x |")
     lines.append("")
     for case in result["cases"]:
         two = next((r for r in case["runs"] if r["workers"] == 2), None)
         if two is not None:
             verdict = "meets" if two["speedup"] >= GOAL_SPEEDUP else "misses"
             lines.append(f"- {case['case']}: {two['speedup']:.2f}x on 2 workers, {verdict} the goal of "
-                         f"{GOAL_SPEEDUP}x.")
+                         f"{GOAL_SPEEDUP}x; the process pool gets {two['pool_speedup']:.2f}x on the same machine "
+                         f"at the same time.")
+    lines.append(f"- Load average at the end: {env['load_end'][0]:.2f} on {env['cpus']} CPUs.")
     e = result["estimate"]
     last = next(c for c in result["cases"] if c["case"] == "ur5")["runs"][-1]
+    knee = e["task_s"] / e["per_task_s"]
+    bound = "the workers" if e["workers"] < knee else "the scheduler and the client"
     lines += ["",
-              f"**{e['workers']} workers.** One UR5 placement variant costs {e['variant_s']:.3g} s of a worker "
-              f"here; Dask's cost per task, measured with no-op tasks through the same cluster, is "
+              f"**{e['workers']} workers.** One UR5 placement variant costs {e['variant_s']:.3g} s of one worker "
+              f"alone here; Dask's cost per task, measured with no-op tasks through the same cluster, is "
               f"{1e3 * last['dask_overhead_s']:.2f} ms, and storing one batch as a Parquet part costs the client "
-              f"{1e3 * last['part_write_s']:.2f} ms. A {e['poses']}-pose study is then {e['tasks']} tasks of "
-              f"{e['batch']} variants ({e['task_s']:.2f} s each): {e['workers']} workers finish "
-              f"{e['workers'] / e['task_s']:.0f} tasks per second, well below the {1 / e['per_task_s']:.0f} per "
-              f"second the scheduler and the client can take, so the study would take about {e['wall_s']:.0f} s "
-              f"instead of {e['serial_s']:.0f} s on one worker: a speed-up of about {e['speedup']:.0f}x "
-              f"(efficiency {100 * e['efficiency']:.0f} %). The scheduler and the client become the limit near "
-              f"{e['task_s'] / e['per_task_s']:.0f} workers; beyond that, larger batches (`--batch`) keep the "
-              "tasks long enough. This assumes workers as fast as these and a seam of the same length; the "
-              "estimate scales with both."]
+              f"{1e3 * last['part_write_s']:.2f} ms; both are done one task at a time, while the workers run in "
+              f"parallel. A {e['poses']}-pose study is {e['tasks']} tasks of {e['batch']} variant(s) "
+              f"({e['task_s']:.2f} s each). {e['workers']} workers finish {e['workers'] / e['task_s']:.0f} tasks "
+              f"per second and the scheduler and the client can take {1 / e['per_task_s']:.0f}, so {bound} set "
+              f"the pace: about {e['wall_s']:.0f} s instead of {e['serial_s']:.0f} s on one worker, a speed-up of "
+              f"about {e['speedup']:.0f}x (efficiency {100 * e['efficiency']:.0f} %). The pace passes from the "
+              f"workers to the scheduler and the client near {knee:.0f} workers, where tasks finish as fast as "
+              f"they can be handed out and stored; queueing makes the efficiency fall off before that point, so "
+              f"on {e['workers']} workers `--batch {2 * e['batch']}` (tasks of {2 * e['task_s']:.1f} s, the knee "
+              f"near {2 * knee:.0f} workers) keeps a margin. This assumes workers as fast as this machine's and "
+              "the same seam; the task time scales with the seam's samples."]
     return "\n".join(lines) + "\n"
 
 
@@ -213,6 +249,7 @@ def run(quick: bool) -> dict:
         print("ur5", file=sys.stderr, flush=True)
         result["cases"].append(run_case("ur5", ur5, SEAMS / "line_zigzag.toml", ur5_file, (1, 2)))
     result["estimate"] = estimate(result["cases"][1])
+    result["environment"]["load_end"] = os.getloadavg()
     return result
 
 

@@ -99,7 +99,7 @@ class Dataset:
             self.folder.mkdir(parents=True, exist_ok=True)
             if not (self.folder / MANIFEST).exists():
                 self._atomic(MANIFEST, json.dumps({"fingerprint": self.fingerprint, "variants": self.total},
-                                                  indent=1).encode())
+                                                  indent=1).encode(), sync=True)
         except OSError as exc:
             raise DatasetError(f"{self.folder}: cannot write the dataset ({exc})") from None
 
@@ -121,13 +121,17 @@ class Dataset:
             raise DatasetError(f"{self.folder}: cannot write {name} ({exc})") from None
         return self.folder / name
 
-    def _atomic(self, name: str, content: bytes) -> None:
+    def _atomic(self, name: str, content: bytes, sync: bool = False) -> None:
+        """Write ``name`` through a temporary file renamed when complete: a killed process leaves the whole
+        file or none. ``sync`` also survives a power failure; the parts go without it, since an fsync
+        per batch would make the client, which stores one batch at a time, the limit of a large cluster."""
         tmp = self.folder / f".{name}.{secrets.token_hex(4)}.tmp"
         try:
             with open(tmp, "wb") as fh:
                 fh.write(content)
-                fh.flush()
-                os.fsync(fh.fileno())
+                if sync:
+                    fh.flush()
+                    os.fsync(fh.fileno())
             os.replace(tmp, self.folder / name)
         finally:
             tmp.unlink(missing_ok=True)

@@ -264,6 +264,8 @@ def _run_on_dask(client, workers, ctx, fp, todo, one, task_seconds, batch_size, 
         client = Client(cluster)
     futures = []
     try:
+        # A cluster whose workers are still queued (dask-jobqueue) gets its first one before the study.
+        client.wait_for_workers(1)
         n = max(sum(client.nthreads().values()), 1)
         size = batch_size or _batch_size(one, task_seconds, len(todo), n)
         payload = client.scatter(pickle.dumps(ctx), broadcast=True, hash=False)
