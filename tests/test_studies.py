@@ -276,3 +276,33 @@ def test_the_ttr_example_study_finds_the_weave_frequency_of_least_torque(tmp_pat
     header = (tmp_path / "out" / "results.csv").read_text().splitlines()[0]
     assert '"weave.frequency [1/s]","ttr.m3 [kg]","reachable","failure","samples","reached"' in header
     assert '"peak.phi32 [N m]"' in header
+
+
+def test_the_command_weld_confirms_the_best_variant_from_its_exported_files(tmp_path, capsys):
+    """The best pose, payload and heavier forearm written as a robot and a seam file: ``serialdyn weld``
+    on them gives the forces of the variant's row bit for bit (repr round-trips every float)."""
+    from serialdyn.cli import main
+    from tests.test_sweep_dask import SHORT_SEAM
+    from tests.weld_robots import ur5_like
+
+    seam = write(tmp_path, SHORT_SEAM, "seam.toml")
+    study = write(tmp_path, "[variables]\nbase.x = [0.0, 0.1]\nbase.yaw = [0.0, 0.3]\npayload.mass = [1.5]\n"
+                            "mass_scale.link3 = [1.2]\n[objectives]\npeak.q2 = \"min\"\n[constraints]\n"
+                            "reached = { min = 1.0 }\n")
+    result = sweep(ur5_like(), seam, study, workers=0)
+    result.write(tmp_path / "out", weld_figures=False)
+    row = result.best_row()
+    best = tmp_path / "out" / "best"
+    assert (best / "robot.toml").exists() and (best / "seam.toml").exists()
+    assert main(["weld", str(best / "robot.toml"), "--seam", str(best / "seam.toml"), "--out", str(tmp_path / "w"),
+                 "--no-figures"]) == 0
+    header = (tmp_path / "w" / "forces.csv").read_text().splitlines()[0].split(",")
+    forces = np.loadtxt(tmp_path / "w" / "forces.csv", delimiter=",", skiprows=1)
+    c = result.columns
+    for j in range(6):
+        assert header[1 + j] == f"q{j + 1} [N m]"
+        assert np.abs(forces[:, 1 + j]).max() == c[f"peak.q{j + 1}"][row], f"peak of q{j + 1}, bit for bit"
+    summary = (tmp_path / "out" / "summary.md").read_text()
+    assert "gives its row of the table bit for bit" in summary
+    assert f"serialdyn weld {Path('best') / 'robot.toml'} --seam {Path('best') / 'seam.toml'}" in summary
+    assert result.values(row)["base.yaw"] in (0.0, 0.3)

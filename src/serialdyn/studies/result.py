@@ -12,7 +12,7 @@ import numpy as np
 
 from serialdyn.studies import analysis
 from serialdyn.studies.study import Goal, Study, variable_unit
-from serialdyn.studies.variant import Context, Metric, build, evaluate
+from serialdyn.studies.variant import Context, Metric, build, reduce, seam_overrides
 
 
 @dataclass(frozen=True)
@@ -115,25 +115,49 @@ class SweepResult:
             return None
         return self.best()[self.study.objectives[0].metric]
 
+    def exported(self, row: int) -> dict[str, str]:
+        """The variant as files ``serialdyn weld`` reads: ``robot.toml`` (its robot: placement, masses and
+        payload folded in) and ``seam.toml`` (the seam file with the study's values and tracked point)."""
+        from serialdyn.studies.export import robot_toml, seam_toml
+
+        values = self.values(row)
+        robot, spec, point = build(self.context, values)
+        tool = {}
+        if point is not None:
+            tool["point"] = point
+        if spec.tool.initial is not None:
+            tool["initial"] = list(spec.tool.initial)
+        return {"robot.toml": robot_toml(robot),
+                "seam.toml": seam_toml(self.context.seam_text, seam_overrides(self.study, values), tool)}
+
+    def weld_command(self, folder: str | Path = "best") -> str:
+        """The ``serialdyn weld`` command that solves the exported variant in ``folder``."""
+        folder = Path(folder)
+        extra = ""
+        if self.study.weld.ik != "auto":
+            extra += f" --ik {self.study.weld.ik}"
+        if self.study.weld.method != "virtual-powers":
+            extra += f" --method {self.study.weld.method}"
+        return f"serialdyn weld {folder / 'robot.toml'} --seam {folder / 'seam.toml'}{extra} --out {folder / 'weld'}"
+
     def weld(self, row: int):
-        """The weld of one variant, solved again by the weld pipeline (``serialdyn weld``'s result)."""
+        """The weld of one variant, solved by the weld pipeline from its exported files (:meth:`exported`),
+        as ``serialdyn weld`` solves it."""
         from serialdyn.commands.weld import compute
+        from serialdyn.io.native import load_native
+        from serialdyn.motion.seamfile import parse_weld
 
-        robot, spec, point = build(self.context, self.values(row))
-        return compute(robot, spec, point, self.study.weld.ik, self.study.weld.method)
+        files = self.exported(row)
+        robot = load_native("robot.toml", files["robot.toml"])
+        spec = parse_weld(files["seam.toml"], "seam.toml")
+        return compute(robot, spec, None, self.study.weld.ik, self.study.weld.method)
 
-    def confirm(self, row: int) -> bool:
-        """Whether the variant solved again gives its stored row, bit for bit."""
-        fresh = evaluate(self.context, self.values(row))
+    def confirm(self, row: int, run=None) -> bool:
+        """Whether the weld of the variant's exported files (``run``, or :meth:`weld`) gives its stored row,
+        bit for bit."""
+        fresh = reduce(run if run is not None else self.weld(row), self.metrics)
         cols = self.columns
-        for k, v in fresh.items():
-            stored = _plain(cols[k][row])
-            if isinstance(v, float) and isinstance(stored, float):
-                if not (np.isnan(v) and np.isnan(stored)) and v != stored:
-                    return False
-            elif v != stored:
-                return False
-        return True
+        return all(_same(v, _plain(cols[k][row])) for k, v in fresh.items())
 
     # -- presentation --------------------------------------------------------------------------------
     def __repr__(self) -> str:
@@ -196,9 +220,12 @@ class SweepResult:
         if confirmed is not None:
             row = self.best_row()
             lines += ["## The best variant's weld", "",
-                      f"Variant {int(cols['variant'][row])} solved again by the weld pipeline "
+                      f"Variant {int(cols['variant'][row])} is exported as `best/robot.toml` (its robot, with the "
+                      "placement, masses and payload folded in) and `best/seam.toml` (the seam file with the "
+                      "study's values). Solved again from them by the weld pipeline, it "
                       + ("gives its row of the table bit for bit" if confirmed else "DIFFERS from its row")
-                      + "; its tables, figures and summary are in `best/`.", ""]
+                      + "; its tables, figures and summary are in `best/`. The same by the command:", "",
+                      f"    {self.weld_command()}", ""]
         if with_files:
             lines += ["## Files", "",
                       "- `results.parquet`, `results.csv`: one row per variant (units in the CSV header)",
@@ -258,8 +285,10 @@ class SweepResult:
         if row is not None:
             from serialdyn.commands.weld import render
 
-            confirmed = self.confirm(row)
-            best_files = render(self.weld(row), weld_figures)
+            run = self.weld(row)
+            confirmed = self.confirm(row, run)
+            best_files = {name: text.encode() for name, text in self.exported(row).items()}
+            best_files.update(render(run, weld_figures))
             best_files["variant.json"] = json.dumps(
                 {"variant": int(self.columns["variant"][row]), "values": self.values(row),
                  "row_confirmed": confirmed}, indent=1).encode()
@@ -289,6 +318,12 @@ class SweepResult:
             vals += [_csv(cols[n][row]) for n in (*s.names, *self.metrics)]
             lines.append(",".join(vals))
         return ("\n".join(lines) + "\n").encode()
+
+
+def _same(a, b) -> bool:
+    if isinstance(a, float) and isinstance(b, float):
+        return a == b or (np.isnan(a) and np.isnan(b))
+    return a == b
 
 
 def _plain(x):

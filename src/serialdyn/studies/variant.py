@@ -262,10 +262,16 @@ def evaluate(ctx: Context, values: dict[str, Any]) -> dict[str, Any]:
     except IKError as exc:
         row.update(reachable=False, failure=exc.reason, reached=exc.sample / samples)
         return row
-    sz = run.sizing
-    row.update(reachable=True, failure="", reached=1.0,
-               min_manipulability=float(run.task.value.min()),
-               min_sigma_ratio=float(run.task.singular.ratio.min()))
+    row.update(reduce(run, names))
+    return row
+
+
+def reduce(run, names: dict[str, Metric]) -> dict[str, Any]:
+    """The metrics of a solved weld (``serialdyn weld``'s result), with ``reachable`` and ``failure``."""
+    sz, robot = run.sizing, run.robot
+    row: dict[str, Any] = {"reachable": True, "failure": "", "reached": 1.0,
+                           "min_manipulability": float(run.task.value.min()),
+                           "min_sigma_ratio": float(run.task.singular.ratio.min())}
     if "joint_limit_margin" in names:
         margins = [min(j.q_low - j.q_min, j.q_max - j.q_high) / (j.q_max - j.q_min)
                    for j in run.limits.joints if math.isfinite(j.q_min) and math.isfinite(j.q_max)]
@@ -277,6 +283,7 @@ def evaluate(ctx: Context, values: dict[str, Any]) -> dict[str, Any]:
         row["effort_ratio"] = float(max(sz.peak[j] / b.effort_max for j, b in enumerate(robot.bodies)
                                         if math.isfinite(b.effort_max)))
     row["energy"] = float(sz.positive_energy.sum())
+    row["samples"] = run.motion.samples
     return row
 
 
