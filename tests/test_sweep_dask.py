@@ -70,6 +70,12 @@ reached = { min = 1.0 }
 """
 
 
+def _cached_contexts() -> list[str]:
+    from serialdyn.studies import run
+
+    return list(run._CONTEXTS)
+
+
 def table_bits(result) -> dict[str, list]:
     """Every column, floats as their 64-bit patterns: equal dicts are equal tables bit for bit."""
     out = {}
@@ -146,6 +152,9 @@ def test_two_workers_give_the_serial_table_bit_for_bit(client, files):
     assert len(parallel.task_seconds) == 5, "three variants are timed here, the others are 5 tasks"
     assert table_bits(parallel) == table_bits(serial)
     assert sorted(stored_ids(files / "out")) == list(range(8))
+    cached = client.run(_cached_contexts)
+    assert len(cached) == 2 and all(keys == [parallel.fingerprint] for keys in cached.values()), \
+        "each worker unpickled the study's context once and keeps it"
 
     arm = ur5_like()
     serial = sweep(arm, files / "seam.toml", files / "placement.toml", workers=0)

@@ -221,7 +221,9 @@ def sweep(robot: Robot | str, seam: str | Path, study: Study | str | Path, clien
             if client is None and workers == 0:
                 size = batch_size or _batch_size(one, task_seconds, len(todo), 1)
                 for k in range(0, len(todo), size):
-                    store(*run_batch(fp, pickle.dumps(ctx), todo[k:k + size]))
+                    start = time.perf_counter()
+                    batch_rows = [row_of(ctx, i, v) for i, v in todo[k:k + size]]
+                    store(batch_rows, time.perf_counter() - start)
             else:
                 n_workers = _run_on_dask(client, workers, ctx, fp, todo, one, task_seconds, batch_size, store)
     finally:

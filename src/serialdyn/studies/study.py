@@ -210,6 +210,8 @@ class Study:
         Two numeric variables for the heat maps (empty when fewer than two).
     map_metrics : tuple of str
         Metrics shown on the heat maps.
+    lines : TomlLines or None
+        Where the file's keys are, for errors found once the robot is known.
     """
 
     source: str

@@ -44,6 +44,9 @@ EXCLUSIVE = {("weave", "amplitude"): "width", ("weave", "width"): "amplitude",
 
 INFINITE = math.inf
 
+SPEC_CACHE = 256
+"""Parsed welds kept per worker: a grid repeats few seam values, a random design none."""
+
 
 @dataclass(frozen=True)
 class Metric:
@@ -118,6 +121,8 @@ class Context:
                             if name.split(".", 1)[0] in ("time", "weave"))
         cache = self._specs
         if seam_values not in cache:
+            if len(cache) >= SPEC_CACHE:
+                cache.clear()
             cache[seam_values] = parse_weld(self.seam_text, self.seam_source, seam_overrides(self.study, values))
         return cache[seam_values]
 
