@@ -306,3 +306,16 @@ def test_the_command_weld_confirms_the_best_variant_from_its_exported_files(tmp_
     assert "gives its row of the table bit for bit" in summary
     assert f"serialdyn weld {Path('best') / 'robot.toml'} --seam {Path('best') / 'seam.toml'}" in summary
     assert result.values(row)["base.yaw"] in (0.0, 0.3)
+
+
+def test_a_latin_hypercube_study_maps_its_scattered_variants(tmp_path):
+    path = write(tmp_path, "[design]\ntype = \"lhs\"\nsamples = 6\nseed = 2\n[variables]\n"
+                           "base.x = { min = -0.05, max = 0.05 }\nbase.y = { min = -0.05, max = 0.05 }\n"
+                           "[weld]\nsample_rate = 5\n[objectives]\npeak.lambda10 = \"min\"\n")
+    result = sweep("ttr", TTR_LINE, path, workers=0)
+    c = result.columns
+    assert c["reachable"].all(), "the prismatic joints follow the seam from anywhere in the plane"
+    reach, peak = result.maps()
+    assert not reach.gridded and np.array_equal(reach.x, c["base.x"]) and np.array_equal(reach.y, c["base.y"])
+    assert np.array_equal(peak.value, c["peak.lambda10"])
+    assert set(result.plot()) == {"map"}, "one objective: no Pareto front"
