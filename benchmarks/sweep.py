@@ -54,7 +54,7 @@ weave.frequency = {{ min = 0.2, max = 3.0, num = {variants} }}
 [weld]
 sample_rate = 100
 [objectives]
-peak.phi32 = "min"
+peak.m32 = "min"
 """
 
 

@@ -210,32 +210,30 @@ def test_study_values_reach_the_weld(tmp_path):
     c = result.columns
     assert c["variant"].tolist() == [0, 1, 2, 3]
     assert c["reachable"].all()
-    assert_rel_close(c["peak.phi32"][2], 2 * c["peak.phi32"][0], RTOL_ROUNDING, "m32 of an arm twice as heavy")
-    assert_rel_close(c["peak.lambda10"][1], c["peak.lambda10"][0], RTOL_IK, "f10 with the base moved along x0")
-    assert_rel_close(c["rms.phi32"][1], c["rms.phi32"][0], RTOL_IK, "m32 with the base moved along x0")
+    assert_rel_close(c["peak.m32"][2], 2 * c["peak.m32"][0], RTOL_ROUNDING, "m32 of an arm twice as heavy")
+    assert_rel_close(c["peak.f10"][1], c["peak.f10"][0], RTOL_IK, "f10 with the base moved along x0")
+    assert_rel_close(c["rms.m32"][1], c["rms.m32"][0], RTOL_IK, "m32 with the base moved along x0")
 
     low = write(tmp_path, "[variables]\nbase.z = [0.0, 0.3]\n[weld]\nsample_rate = 10\n", "low.toml")
     c = sweep("ttr", TTR_LINE, low, workers=0).columns
     assert c["reachable"].tolist() == [True, False]
     assert c["failure"].tolist() == ["", "unreachable"]
     assert c["reached"].tolist() == [1.0, 0.0]
-    assert np.isnan(c["peak.phi32"][1]) and np.isfinite(c["peak.phi32"][0])
+    assert np.isnan(c["peak.m32"][1]) and np.isfinite(c["peak.m32"][0])
 
 
 def test_the_weave_frequency_of_the_study_replaces_the_seam_files(tmp_path):
     """The paper's closed form (eq. 20-21) of m32 along the seam file's weld with the study's frequency."""
-    from serialdyn.commands.weld import compute
-    from serialdyn.motion.seamfile import load_weld
     from serialdyn.robots.ttr import ttr_closed_form_forces
+    from serialdyn.weld import weld
 
     path = write(tmp_path, "[variables]\nweave.frequency = [0.5, 1.25]\n[weld]\nsample_rate = 10\n")
     c = sweep(TTRParameters(m3=2.0), TTR_LINE, path, workers=0).columns
     for row, nu in enumerate((0.5, 1.25)):
-        spec = load_weld(TTR_LINE, {"weave": {"frequency": (nu, "-"), "cycle": (None, "-")},
-                                    "time": {"sample_rate": (10, "-")}})
-        run = compute(ttr_robot(TTRParameters(m3=2.0)), spec)
+        run = weld(ttr_robot(TTRParameters(m3=2.0)), TTR_LINE, weave={"frequency": nu, "cycle": None},
+                   time={"sample_rate": 10})
         m32 = ttr_closed_form_forces(TTRParameters(m3=2.0), run.motion).Q[:, 2]
-        assert_rel_close(c["peak.phi32"][row], np.abs(m32).max(), RTOL_ROUNDING, f"peak m32 at {nu} Hz")
+        assert_rel_close(c["peak.m32"][row], np.abs(m32).max(), RTOL_ROUNDING, f"peak m32 at {nu} Hz")
 
 
 def test_progress_shows_on_a_terminal_only(tmp_path, capsys):
@@ -262,9 +260,9 @@ def test_the_ttr_example_study_finds_the_weave_frequency_of_least_torque(tmp_pat
     result = sweep("ttr", TTR_LINE, EXAMPLES / "studies" / "ttr_weave_frequency.toml", workers=0)
     c = result.columns
     assert result.variants == 24 and c["reachable"].all()
-    row = result.best()["peak.phi32"]
+    row = result.best()["peak.m32"]
     assert c["ttr.m3"][row] == 1.5, "the lighter arm needs less torque"
-    peak = c["peak.phi32"][c["ttr.m3"] == 1.5]
+    peak = c["peak.m32"][c["ttr.m3"] == 1.5]
     assert 0 < np.argmin(peak) < peak.size - 1, "m32 has a minimum inside the frequency range"
     assert "SweepResult('TTR weave frequency and arm mass': 24 variants, 24 reachable, 24 feasible" in repr(result)
     assert result._repr_markdown_().startswith("# Sweep: TTR weave frequency and arm mass")
@@ -275,7 +273,7 @@ def test_the_ttr_example_study_finds_the_weave_frequency_of_least_torque(tmp_pat
             "variant.json"} <= names
     header = (tmp_path / "out" / "results.csv").read_text().splitlines()[0]
     assert '"weave.frequency [1/s]","ttr.m3 [kg]","reachable","failure","samples","reached"' in header
-    assert '"peak.phi32 [N m]"' in header
+    assert '"peak.m32 [N m]"' in header
 
 
 def test_the_command_weld_confirms_the_best_variant_from_its_exported_files(tmp_path, capsys):
@@ -311,11 +309,11 @@ def test_the_command_weld_confirms_the_best_variant_from_its_exported_files(tmp_
 def test_a_latin_hypercube_study_maps_its_scattered_variants(tmp_path):
     path = write(tmp_path, "[design]\ntype = \"lhs\"\nsamples = 6\nseed = 2\n[variables]\n"
                            "base.x = { min = -0.05, max = 0.05 }\nbase.y = { min = -0.05, max = 0.05 }\n"
-                           "[weld]\nsample_rate = 5\n[objectives]\npeak.lambda10 = \"min\"\n")
+                           "[weld]\nsample_rate = 5\n[objectives]\npeak.f10 = \"min\"\n")
     result = sweep("ttr", TTR_LINE, path, workers=0)
     c = result.columns
     assert c["reachable"].all(), "the prismatic joints follow the seam from anywhere in the plane"
     reach, peak = result.maps()
     assert not reach.gridded and np.array_equal(reach.x, c["base.x"]) and np.array_equal(reach.y, c["base.y"])
-    assert np.array_equal(peak.value, c["peak.lambda10"])
+    assert np.array_equal(peak.value, c["peak.f10"])
     assert set(result.plot()) == {"map"}, "one objective: no Pareto front"

@@ -32,7 +32,7 @@ ttr.m3 = [1.5, 3.0]
 [weld]
 sample_rate = 10
 [objectives]
-peak.phi32 = "min"
+peak.m32 = "min"
 energy = "min"
 """
 
@@ -238,7 +238,7 @@ def test_the_command_runs_on_a_given_scheduler(cluster, files, capsys):
     text = capsys.readouterr().out
     assert "8 variants (8 computed, 0 stored before), 8 reachable, 8 feasible" in text
     assert "on 2 Dask workers" in text
-    assert "best peak.phi32:" in text
+    assert "best peak.m32:" in text
     names = {p.name for p in out.iterdir()}
     assert {"results.parquet", "results.csv", "best.csv", "summary.md", "pareto.png", "map.png", "variants",
             "best"} <= names

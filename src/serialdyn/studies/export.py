@@ -72,6 +72,8 @@ def robot_toml(robot: Robot) -> str:
         for key in ("q_min", "q_max", "dq_max", "effort_max"):
             if math.isfinite(getattr(b, key)):
                 body[key] = getattr(b, key)
+        if robot.actuators:
+            body["actuator"] = robot.actuators[len(bodies)]
         bodies.append(body)
     data: dict[str, Any] = {"name": robot.name, "gravity": robot.gravity}
     if robot.tip:

@@ -143,14 +143,14 @@ class SweepResult:
     def weld(self, row: int):
         """The weld of one variant, solved by the weld pipeline from its exported files (:meth:`exported`),
         as ``serialdyn weld`` solves it."""
-        from serialdyn.commands.weld import compute
         from serialdyn.io.native import load_native
         from serialdyn.motion.seamfile import parse_weld
+        from serialdyn.weld import weld
 
         files = self.exported(row)
         robot = load_native("robot.toml", files["robot.toml"])
         spec = parse_weld(files["seam.toml"], "seam.toml")
-        return compute(robot, spec, None, self.study.weld.ik, self.study.weld.method)
+        return weld(robot, spec, ik=self.study.weld.ik, method=self.study.weld.method)
 
     def confirm(self, row: int, run=None) -> bool:
         """Whether the weld of the variant's exported files (``run``, or :meth:`weld`) gives its stored row,
@@ -283,12 +283,10 @@ class SweepResult:
         row = self.best_row()
         confirmed = None
         if row is not None:
-            from serialdyn.commands.weld import render
-
             run = self.weld(row)
             confirmed = self.confirm(row, run)
             best_files = {name: text.encode() for name, text in self.exported(row).items()}
-            best_files.update(render(run, weld_figures))
+            best_files.update(run.files(weld_figures))
             best_files["variant.json"] = json.dumps(
                 {"variant": int(self.columns["variant"][row]), "values": self.values(row),
                  "row_confirmed": confirmed}, indent=1).encode()

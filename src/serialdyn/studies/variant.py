@@ -29,14 +29,12 @@ from typing import Any
 
 import numpy as np
 
-from serialdyn.ik import IKError, resolve_point, ttr_geometry
-from serialdyn.model import Body, JointType, Robot, inertia_about_origin
+from serialdyn.ik import IKError, ttr_geometry
+from serialdyn.model import Body, JointType, Robot, find_point, inertia_about_origin, joint_units
 from serialdyn.motion.seamfile import WeldSpec, parse_weld
 from serialdyn.motion.timelaws import sample_times
 from serialdyn.studies.study import BASE, SEAM_CHOICES, SEAM_NUMBERS, Study
-
-TTR_POINT = "O3"
-"""The weld's default tracked point on the TTR robot (see ``serialdyn weld``): the seam is O3's path."""
+from serialdyn.weld.pipeline import TTR_POINT
 
 EXCLUSIVE = {("weave", "amplitude"): "width", ("weave", "width"): "amplitude",
              ("weave", "frequency"): "cycle", ("weave", "cycle"): "frequency"}
@@ -77,12 +75,11 @@ def metrics(robot: Robot) -> dict[str, Metric]:
         out.append(Metric("joint_limit_margin", "1", 0.0, 0.5,
                           "smallest distance to a stroke limit along the weld, as a fraction of the joint's "
                           "range (0.5: every joint stays at the middle of its range)", "max"))
-    for b in robot.bodies:
-        unit = "N" if b.joint is JointType.PRISMATIC else "N m"
-        out.append(Metric(f"peak.{b.joint_name}", unit, 0.0, INFINITE, f"largest |Q| of {b.joint_name}"))
-    for b in robot.bodies:
-        unit = "N" if b.joint is JointType.PRISMATIC else "N m"
-        out.append(Metric(f"rms.{b.joint_name}", unit, 0.0, INFINITE, f"RMS of Q of {b.joint_name}"))
+    units = joint_units(robot)[1]
+    for name, unit in zip(robot.actuator_names, units, strict=True):
+        out.append(Metric(f"peak.{name}", unit, 0.0, INFINITE, f"largest |Q| of the actuator {name}"))
+    for name, unit in zip(robot.actuator_names, units, strict=True):
+        out.append(Metric(f"rms.{name}", unit, 0.0, INFINITE, f"RMS of Q of the actuator {name}"))
     if any(math.isfinite(b.effort_max) for b in robot.bodies):
         out.append(Metric("effort_ratio", "1", 0.0, INFINITE,
                           "largest peak |Q| / effort_max over the joints with an effort limit (1: at a rating)"))
@@ -231,7 +228,7 @@ def payload_point(robot: Robot, spec: WeldSpec, name: str | None):
     weld's tool point (the torch tip)."""
     from serialdyn.model import BodyPoint
 
-    base = resolve_point(robot, name)
+    base = find_point(robot, name)
     if name == spec.tool.point or spec.tool.point is None:
         return BodyPoint("payload", base.body, base.position + spec.tool.offset)
     return base
@@ -255,7 +252,7 @@ def _turn_initial(robot: Robot, spec: WeldSpec, yaw: float) -> WeldSpec:
 def evaluate(ctx: Context, values: dict[str, Any]) -> dict[str, Any]:
     """One row: ``reachable``, ``failure`` (the reason, empty when reachable) and every metric of
     :func:`metrics` (NaN where the robot could not follow the seam)."""
-    from serialdyn.commands.weld import compute
+    from serialdyn.weld import weld
 
     robot, spec, point = build(ctx, values)
     names = metrics(ctx.robot)
@@ -263,7 +260,7 @@ def evaluate(ctx: Context, values: dict[str, Any]) -> dict[str, Any]:
     samples = sample_times(spec.law.duration, spec.sample_rate).shape[0]
     row["samples"] = samples
     try:
-        run = compute(robot, spec, point, ctx.study.weld.ik, ctx.study.weld.method)
+        run = weld(robot, spec, point=point, ik=ctx.study.weld.ik, method=ctx.study.weld.method)
     except IKError as exc:
         row.update(reachable=False, failure=exc.reason, reached=exc.sample / samples)
         return row
@@ -281,7 +278,7 @@ def reduce(run, names: dict[str, Metric]) -> dict[str, Any]:
         margins = [min(j.q_low - j.q_min, j.q_max - j.q_high) / (j.q_max - j.q_min)
                    for j in run.limits.joints if math.isfinite(j.q_min) and math.isfinite(j.q_max)]
         row["joint_limit_margin"] = float(min(margins))
-    for j, name in enumerate(robot.joint_names):
+    for j, name in enumerate(robot.actuator_names):
         row[f"peak.{name}"] = float(sz.peak[j])
         row[f"rms.{name}"] = float(sz.rms[j])
     if "effort_ratio" in names:
@@ -310,20 +307,20 @@ def check(ctx: Context, values: list[dict[str, Any]]) -> None:
             if v.key not in ctx.ttr.names():
                 raise v.error(f"unknown TTR parameter {v.key!r}; expected one of {', '.join(ctx.ttr.names())}")
     study.check_metrics({m.name: (m.low, m.high, m.unit) for m in metrics(robot).values()})
-    from serialdyn.model import ModelError
+    from serialdyn.model import ModelError, PointError
     from serialdyn.motion.weaving import WeaveError
     from serialdyn.robots.ttr import ParameterError
 
     if study.payload_point is not None:
         try:
-            resolve_point(robot, study.payload_point)
+            find_point(robot, study.payload_point)
         except ValueError as exc:
-            raise error_at(study.where(("payload", "point")), f"payload.point: {exc}") from None
+            raise error_at(study.where(("payload", "point")), f"payload.point: {exc.args[0]}") from None
     if study.weld.point is not None:
         try:
-            resolve_point(robot, study.weld.point)
+            find_point(robot, study.weld.point)
         except ValueError as exc:
-            raise error_at(study.where(("weld", "point")), f"weld.point: {exc}") from None
+            raise error_at(study.where(("weld", "point")), f"weld.point: {exc.args[0]}") from None
     seen: set = set()
     for row in values:
         key = tuple((name, row[name]) for name in study.names if name.split(".", 1)[0] in ("time", "weave", "ttr"))
@@ -341,6 +338,8 @@ def check(ctx: Context, values: list[dict[str, Any]]) -> None:
                 raise StudyError(f"{ctx.seam_source}: {exc}") from None
             names = ", ".join(f"variables.{k} = {v!r}" for k, v in key)
             raise error_at(first.where, f"{names}: {ctx.seam_source}: {exc}") from None
+        except PointError as exc:
+            raise StudyError(f"{ctx.seam_source}: [tool] point: {exc.args[0]}") from None
         except (ParameterError, ModelError) as exc:
             names = ", ".join(f"{k} = {v!r}" for k, v in key)
             raise error_at((study.source, None), f"variables {names}: {exc}") from None
