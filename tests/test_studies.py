@@ -317,3 +317,14 @@ def test_a_latin_hypercube_study_maps_its_scattered_variants(tmp_path):
     assert not reach.gridded and np.array_equal(reach.x, c["base.x"]) and np.array_equal(reach.y, c["base.y"])
     assert np.array_equal(peak.value, c["peak.f10"])
     assert set(result.plot()) == {"map"}, "one objective: no Pareto front"
+
+
+def test_the_guides_study_file_and_python_run_as_written(monkeypatch):
+    text = (EXAMPLES.parent / "docs" / "sweeps.md").read_text()
+    toml = re.search(r"## The study file\n\n```toml\n(.*?)```", text, re.S).group(1)
+    study = parse_study(toml, "docs/sweeps.md")
+    assert study.names == ("base.x", "base.y", "weave.pattern") and count(study) == 54
+    monkeypatch.chdir(EXAMPLES.parent)
+    for code in re.findall(r"```python\n(.*?)```", text, re.S):
+        if "dask_jobqueue" not in code:
+            exec(compile(code, "docs/sweeps.md", "exec"), {})
