@@ -115,7 +115,8 @@ def run(args: argparse.Namespace) -> int:
             continue
         values = ", ".join(f"{k} = {v:.6g}" if isinstance(v, float) else f"{k} = {v}"
                            for k, v in result.values(row).items())
-        print(f"best {metric}: {float(cols[metric][row]):.6g} {result.metrics[metric].unit} at variant "
+        unit = result.metrics[metric].unit
+        print(f"best {metric}: {float(cols[metric][row]):.6g}{'' if unit == '1' else ' ' + unit} at variant "
               f"{int(cols['variant'][row])} ({values})")
     print(f"wrote {len(written)} files to {args.out}")
     return 0

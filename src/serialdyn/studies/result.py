@@ -168,7 +168,7 @@ class SweepResult:
         row = self.best_row()
         if row is not None:
             m = self.study.objectives[0].metric
-            text += (f"; best {m} = {float(cols[m][row]):.4g} {self.metrics[m].unit} "
+            text += (f"; best {m} = {float(cols[m][row]):.4g}{_unit(self.metrics[m].unit)} "
                      f"at variant {int(cols['variant'][row])}")
         return text + ")"
 
@@ -199,7 +199,7 @@ class SweepResult:
             metric_names = [o.metric for o in s.objectives]
             lines += ["## Best variants", "",
                       "| objective | variant | " + " | ".join(s.names) + " | "
-                      + " | ".join(f"{m} [{self.metrics[m].unit}]" for m in metric_names) + " |",
+                      + " | ".join(f"{m}{_unit(self.metrics[m].unit, '[]')}" for m in metric_names) + " |",
                       "|" + "---|" * (2 + len(s.names) + len(metric_names))]
             for o in s.objectives:
                 row = best[o.metric]
@@ -316,6 +316,13 @@ class SweepResult:
             vals += [_csv(cols[n][row]) for n in (*s.names, *self.metrics)]
             lines.append(",".join(vals))
         return ("\n".join(lines) + "\n").encode()
+
+
+def _unit(unit: str, brackets: str = "") -> str:
+    """`` unit`` (or `` [unit]``) to follow a value or a name; nothing for a ratio."""
+    if unit in ("", "1"):
+        return ""
+    return f" {brackets[:1]}{unit}{brackets[1:]}"
 
 
 def _same(a, b) -> bool:
