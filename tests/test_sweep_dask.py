@@ -289,3 +289,30 @@ def test_ctrl_c_stops_the_command_and_resume_completes_it(files):
     assert res.returncode == 0, res.stderr
     assert f"20 variants ({20 - len(kept)} computed, {len(kept)} stored before)" in res.stdout
     assert sorted(stored_ids(out)) == list(range(20))
+
+
+@pytest.mark.slow
+def test_a_ur5_placement_study_gives_a_map_and_a_best_pose_that_weld_confirms(client, files):
+    """The example placement study, on a coarser grid, for the UR5 of example-robot-data along the
+    straight seam of examples/seams: the map figure, and a best pose that serialdyn weld solves again
+    from the exported files to the forces of its row."""
+    from tests.test_io_urdf import UR5, robot_data
+
+    text = (ROOT / "examples" / "studies" / "ur5_placement.toml").read_text().replace("num = 9", "num = 3")
+    (files / "ur5.toml").write_text(text)
+    out = files / "out"
+    result = sweep(str(robot_data(UR5)), ROOT / "examples" / "seams" / "line_zigzag.toml", files / "ur5.toml",
+                   client, out=out)
+    result.write(out, weld_figures=False)
+    assert (out / "map.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    c = result.columns
+    assert result.variants == 9 and not c["reachable"][0], "at x = -0.3 the seam is 0.9 m away: out of reach"
+    row = result.best_row()
+    assert row is not None and result.feasible[row]
+    best = out / "best"
+    assert main(["weld", str(best / "robot.toml"), "--seam", str(best / "seam.toml"), "--out", str(files / "w"),
+                 "--no-figures"]) == 0
+    header = (files / "w" / "forces.csv").read_text().splitlines()[0].split(",")
+    forces = np.loadtxt(files / "w" / "forces.csv", delimiter=",", skiprows=1)
+    lift = header.index("shoulder_lift_joint [N m]")
+    assert np.abs(forces[:, lift]).max() == c["peak.shoulder_lift_joint"][row]
