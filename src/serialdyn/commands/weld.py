@@ -10,16 +10,19 @@ all at once: a failure (an unreachable point, a joint limit, a singularity) writ
 from __future__ import annotations
 
 import argparse
+from functools import partial
 from pathlib import Path
 
 from serialdyn.cli import CommandError
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.dynamics import METHODS, Method
+from serialdyn.figures.options import add_formats_argument
 from serialdyn.ik import IKError
-from serialdyn.io.output import OutputError, check_writable
+from serialdyn.io.output import OutputError, check_writable, write_folder
 from serialdyn.model import ModelError, joint_units
 from serialdyn.motion.seamfile import SeamFileError, load_weld
 from serialdyn.motion.weaving import Pattern
+from serialdyn.report.options import add_html_argument, finish
 from serialdyn.weld import WeldError, weld
 from serialdyn.weld.pipeline import IK_CHOICES
 
@@ -67,6 +70,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--method", choices=[x.value for x in METHODS], default=Method.VIRTUAL_POWERS.value,
                    help="inverse-dynamics method (default: virtual powers, eq. 20-21)")
     p.add_argument("--no-figures", action="store_true", help="write the tables and the summary only")
+    add_formats_argument(p)
+    add_html_argument(p)
     p.set_defaults(func=run)
 
 
@@ -110,6 +115,12 @@ def overrides(args: argparse.Namespace) -> dict[str, dict]:
     return {"weave": weave, "time": time, "tool": tool}
 
 
+def weld_scene(result):
+    from serialdyn.report import weld_scene as scene
+
+    return scene(result)
+
+
 def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     try:
@@ -128,7 +139,9 @@ def run(args: argparse.Namespace) -> int:
     except (WeldError, ModelError) as exc:
         raise CommandError(str(exc)) from None
     try:
-        written = result.write(args.out, figures=not args.no_figures)
+        files = finish(result.files(figures=not args.no_figures, formats=args.formats), partial(weld_scene, result),
+                       args.html)
+        written = write_folder(args.out, files)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz = result.sizing
