@@ -328,3 +328,14 @@ def test_the_guides_study_file_and_python_run_as_written(monkeypatch):
     for code in re.findall(r"```python\n(.*?)```", text, re.S):
         if "dask_jobqueue" not in code:
             exec(compile(code, "docs/sweeps.md", "exec"), {})
+
+
+def test_the_study_figures_keep_their_texts_apart_and_their_legends_off_the_data():
+    from serialdyn.figures.check import legends_over_data, overlapping_texts
+
+    result = sweep("ttr", TTR_LINE, EXAMPLES / "studies" / "ttr_weave_frequency.toml", workers=0)
+    figures = result.plot()
+    assert set(figures) == {"pareto", "map"}
+    for name, fig in figures.items():
+        assert overlapping_texts(fig) == [], name
+        assert legends_over_data(fig) == [], name

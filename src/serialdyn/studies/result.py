@@ -236,29 +236,11 @@ class SweepResult:
         return "\n".join(lines)
 
     def plot(self) -> dict[str, Any]:
-        """The study's figures (``matplotlib.figure.Figure``) by name: ``pareto`` and ``map`` where the
-        study has two objectives and two numeric variables."""
-        from serialdyn.studies import figures as F
+        """The study's figures (``matplotlib.figure.Figure``) by name: ``pareto`` where the study has two
+        objectives, ``map`` where it has two numeric variables (:mod:`serialdyn.figures.sweep`)."""
+        from serialdyn.figures import sweep_figures
 
-        cols, out = self.columns, {}
-        title = self.study.title or Path(self.study.source).stem
-        best = self.best()
-        if len(self.study.pareto) == 2:
-            a, b = self.study.pareto
-            marks = [(row, m) for m, row in best.items() if row is not None]
-            out["pareto"] = F.pareto_figure(
-                cols[a].astype(float), cols[b].astype(float),
-                (F._label(a, self.metrics[a].unit), F._label(b, self.metrics[b].unit)),
-                cols["reachable"].astype(bool), self.feasible, self.pareto(), marks, title)
-        maps = self.maps()
-        if maps:
-            units = {m: x.unit for m, x in self.metrics.items()} | {n: variable_unit(n) for n in self.study.names}
-            row = self.best_row()
-            x, y = self.study.map
-            spot = None if row is None else (float(cols[x][row]), float(cols[y][row]))
-            bounds = {"reached": (0.0, 1.0)}
-            out["map"] = F.map_figure(maps, units, bounds, spot, title)
-        return out
+        return {name: job() for name, job in sweep_figures(self).items()}
 
     # -- files -------------------------------------------------------------------------------------
     def files(self, weld_figures: bool = True) -> tuple[dict[str, bytes], dict[str, bytes]]:
@@ -266,7 +248,7 @@ class SweepResult:
         import pyarrow.csv as pacsv
         import pyarrow.parquet as pq
 
-        from serialdyn.plots import figure_bytes
+        from serialdyn.figures import figure_bytes
 
         buf = io.BytesIO()
         pq.write_table(self.table, buf)
