@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from benchmarks import report, single_state, suite
+from benchmarks import control, report, single_state, suite
 from serialdyn.io.output import write_folder
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -50,6 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.run", description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes: a check that finishes in under a minute")
     parser.add_argument("--out", type=Path, default=RESULTS, help=f"results folder (default {RESULTS})")
+    parser.add_argument("--sweep", action="store_true", help="then the sweeps on Dask (python -m benchmarks.sweep)")
     args = parser.parse_args(argv)
     config = suite.QUICK if args.quick else suite.FULL
     start = time.perf_counter()
@@ -59,13 +60,19 @@ def main(argv: list[str] | None = None) -> int:
 
     result = suite.run(config, progress)
     result["single_state"] = single_state.run(args.quick)
+    result["control"] = control.run(args.quick)
     written = write_folder(args.out, files(result))
     if not args.quick and args.out.resolve() == RESULTS:
         text = readme_with(report.markdown(result, "benchmarks/results/cost_growth.png"), README.read_text())
         written += write_folder(README.parent, {README.name: text.encode()})
     print(report.markdown(result))
     print(single_state.markdown(result["single_state"]))
+    print(control.markdown(result["control"]))
     print(f"wrote {', '.join(p.name for p in written)} to {args.out} in {time.perf_counter() - start:.0f} s")
+    if args.sweep:
+        from benchmarks import sweep
+
+        sweep.main(["--quick"] * args.quick + ["--out", str(args.out)])
     return 0
 
 
