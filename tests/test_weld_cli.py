@@ -33,7 +33,7 @@ def column(header: list[str], data: np.ndarray, name: str) -> np.ndarray:
 def test_the_papers_seam_and_weave_give_the_papers_forces(tmp_path, capsys, robot):
     out = tmp_path / "paper"
     assert main(["weld", robot, "--seam", str(EXAMPLES / "paper.toml"), "--out", str(out), "--no-figures"]) == 0
-    assert "wrote 5 files" in capsys.readouterr().out
+    assert "wrote 7 files" in capsys.readouterr().out
     closed = ttr_closed_form_forces(TTRParameters(), ttr_motion())
     header, forces = table(out / "forces.csv")
     assert header[:4] == ["t [s]", "lambda10 [N]", "lambda21 [N]", "phi32 [N m]"]

@@ -46,11 +46,13 @@ from serialdyn.jacobians import point_jacobian_0
 from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.model import BodyPoint, JointType, ModelError, Robot
 from serialdyn.motion.core import Motion
+from serialdyn.motion.paper import PointPath
 from serialdyn.motion.seamfile import SeamFileError, WeldSpec, load_weld
 from serialdyn.motion.seams import plane_of
 from serialdyn.motion.timelaws import Ramp, TravelLaw, sample_times
 from serialdyn.motion.weaving import Pattern, WeaveError, WeaveMode, WeldPath, weld_path
 from serialdyn.sizing import ActuatorSizing, actuator_sizing
+from serialdyn.weld.process import WeldProcess, hermite_quintic, uniform_spec, weld_process
 
 DEFAULT_OUT = Path("out/weld")
 TTR_POINT = "O3"
@@ -92,6 +94,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     m.add_argument("--speed", type=float, help="travel speed, m/s")
     m.add_argument("--ramp-time", type=float, help="time to reach the speed and to stop, s")
     m.add_argument("--rate", type=float, help="samples per second")
+    m.add_argument("--law", choices=("file", "uniform"), default="file",
+                   help="the seam file's time law, or the uniform-filling law: constant travel speed (the "
+                        "file's mean speed), the weave laid by length, so heat input and deposit per length "
+                        "are constant")
     k = p.add_argument_group("tool and inverse kinematics")
     k.add_argument("--point", help="the point that follows the seam: a robot point or O<k> (default: O3 for "
                                    "ttr, the robot's tip otherwise)")
@@ -156,6 +162,7 @@ class WeldRun:
     limits: LimitReport
     task: Manipulability
     tip_jacobian: Manipulability
+    process: WeldProcess | None = None
 
 
 def tool_point(robot: Robot, spec: WeldSpec, point: str | None, ttr: bool) -> BodyPoint:
@@ -229,12 +236,37 @@ def compute(robot: Robot | str, spec: WeldSpec, point: str | None = None, ik: st
     events = weld_events(spec.seam, spec.law, weave.weave if weave else None)
     cont = _continuity(robot, events, solution.motion, motion, forces, path, path_at, target_of, at, j_weave, method)
     jac = task_jacobian(robot, solution.point, motion.q, solution.active, orientation is not None)
+    # The bead is laid by the torch tip: the tracked point unless a joint weave swings the tool about
+    # it without moving it (the TTR robot's O3), in which case the robot's tip (G, eq. 10) weaves.
+    bead = tip if j_weave is not None and pt.name != TCP else tracked
+    bead_name = robot.tip_point.name if bead is tip else solution.point.name
+    process = weld_process(spec.seam, spec.law, t, PointPath(bead.position_0, bead.velocity_0, bead.acceleration_0),
+                           path.travel.value, spec.process, spec.tool.z_axis, bead_name,
+                           position_at=_bead_position(robot, solution, j_weave, path_at, robot.tip_point
+                                                      if bead is tip else solution.point))
     return WeldRun(
         robot=robot, ttr=ttr is not None, spec=spec, path=path, ik=solution, weave_joint=j_weave, motion=motion,
         tracked=tracked, tip=tip, forces=forces, sizing=actuator_sizing(forces, motion), continuity=cont,
         limits=joint_limits(robot, motion, forces.Q), task=manipulability(jac, t),
-        tip_jacobian=manipulability(point_jacobian_0(robot, motion)[:, :3], t),
+        tip_jacobian=manipulability(point_jacobian_0(robot, motion)[:, :3], t), process=process,
     )
+
+
+def _bead_position(robot: Robot, solution: IKSolution, j_weave: int | None, path_at, point: BodyPoint):
+    """The bead point at any times: the target of the tool path (exact) for a geometric weave or none;
+    for a joint weave the IK's motion interpolated (quintic Hermite, it is smooth) plus the exact weave,
+    through the forward kinematics."""
+    if j_weave is None:
+        return lambda times: path_at(times).tool.position
+
+    def at(times: np.ndarray) -> np.ndarray:
+        m = solution.motion
+        q = hermite_quintic(m.t, m.q, m.dq, m.ddq, times)
+        q[:, j_weave] += path_at(times).joint_weave.value
+        zero = np.zeros_like(q)
+        return point_kinematics(robot, Motion(times, q, zero, zero), point).position_0
+
+    return at
 
 
 def _continuity(robot, events, base, motion, forces, path, path_at, target_of, at, j_weave, method) -> Continuity:
@@ -329,6 +361,8 @@ def tables(run: WeldRun) -> dict[str, bytes]:
         "path.csv": csv_bytes(path_cols, path_data),
         "forces.csv": csv_bytes(force_cols, np.column_stack([m.t, run.forces.Q, power, power.sum(axis=1)])),
         "diagnostics.csv": csv_bytes(diag_cols, diag),
+        "process.csv": csv_bytes(*run.process.metrics.table()),
+        "deposit_map.csv": csv_bytes(*run.process.deposit.table()),
     }
 
 
@@ -452,7 +486,8 @@ def summary_markdown(run: WeldRun) -> str:
     tips = advice(run)
     if tips:
         lines += ["", "What to do:", "", *(f"- {x}" for x in tips)]
-    lines += ["", "## Joint limits", "",
+    lines += ["", run.process.summary_markdown()]
+    lines += ["## Joint limits", "",
               "| joint | range | limits | peak rate | rate limit | peak force | force limit | first violation |",
               "|---|---|---|---|---|---|---|---|"]
     for j, lim in enumerate(run.limits.joints):
@@ -483,8 +518,10 @@ def summary_markdown(run: WeldRun) -> str:
               f"kinematics, the weave offsets",
               "- `forces.csv`: actuator forces and torques, powers Q dq and their total",
               "- `diagnostics.csv`: manipulability and sigma_min / sigma_max of both Jacobians",
+              "- `process.csv`: per cell of seam, time, travel speed, heat input and deposit per length",
+              "- `deposit_map.csv`: time density (and deposit height) over the bead, per cell along x across",
               "- figures (PNG and SVG): `joints`, `forces`, `power`, `tip_path_3d`, `tip_path_plane` (when the seam "
-              "is planar), `diagnostics`", ""]
+              "is planar), `diagnostics`, `process`, `deposit_map`", ""]
     return "\n".join(lines)
 
 
@@ -515,11 +552,21 @@ def figures(run: WeldRun) -> dict[str, bytes]:
             run.task.singular.rtol, [(x.t, x.event) for x in run.continuity.steps if x.kind != "weave"],
             "manipulability and singularities")),
     }
+    figs["process"] = (_process_figure, (run.process.metrics, run.spec.title or "process along the seam"))
+    figs["deposit_map"] = (_deposit_figure, (run.process.deposit, f"deposit map of {run.process.bead_point}"))
     plane = plane_of(seam_pts)
     if plane is not None:
         figs["tip_path_plane"] = (wp.tip_path_plane_figure, (plane, curves))
     out = render_figures(figs)
     return out
+
+
+def _process_figure(metrics, title):
+    return metrics.plot(title)
+
+
+def _deposit_figure(deposit, title):
+    return deposit.plot(title)
 
 
 def render(run: WeldRun, with_figures: bool = True) -> dict[str, bytes]:
@@ -580,6 +627,8 @@ def run(args: argparse.Namespace) -> int:
         spec = load_weld(args.seam, overrides(args))
     except SeamFileError as exc:
         raise CommandError(str(exc)) from None
+    if args.law == "uniform":
+        spec = uniform_spec(spec)
     try:
         result = compute(robot, spec, args.point, args.ik, args.method)
     except IKError as exc:
@@ -599,6 +648,14 @@ def run(args: argparse.Namespace) -> int:
         worst = max(steps, key=lambda s: s.relative)
         print(f"continuity: forces step at {len({s.t for s in steps})} instants (largest: {worst.what} by "
               f"{worst.size:.4g} {worst.unit} at t = {worst.t:g} s, {worst.event}); see summary.md")
+    pm = result.process.metrics
+    print(f"travel speed {1e3 * pm.travel_speed.min():.4g}..{1e3 * pm.travel_speed.max():.4g} mm/s "
+          f"({pm.speed_uniformity.describe()})"
+          + (f", heat input {pm.heat_input_kj_per_mm.min():.4g}..{pm.heat_input_kj_per_mm.max():.4g} kJ/mm"
+             if pm.heat_input is not None else ""))
+    dm = result.process.deposit
+    print(f"deposit map of {result.process.bead_point}: width {1e3 * dm.width:.4g} mm; across "
+          f"{dm.across_uniformity.describe()}; along {dm.along_uniformity.describe()}")
     print(f"wrote {len(written)} files to {args.out}")
     return 0
 

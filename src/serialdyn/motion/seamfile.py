@@ -28,6 +28,7 @@ from serialdyn.motion.seams import (
 )
 from serialdyn.motion.timelaws import PaperLaw, Ramp, TimeLawError, TravelLaw
 from serialdyn.motion.weaving import Pattern, Weave, WeaveError, WeaveMode
+from serialdyn.weld.process import Process, process_from_table, uniform_filling_law
 
 DEFAULT_SAMPLE_RATE = 100.0
 """Samples per second of weld, as ``serialdyn ttr``."""
@@ -95,6 +96,7 @@ class WeldSpec:
     weave: WeaveSpec | None
     tool: ToolSpec
     sample_rate: float
+    process: Process | None = None
 
 
 class _Locator:
@@ -298,7 +300,21 @@ def _seam(t: _Table, chain_allowed: bool = True) -> Seam:
 
 
 def _law(t: _Table, seam: Seam) -> TravelLaw | PaperLaw:
-    law = t.string("law", ("travel", "paper"), default="travel")
+    law = t.string("law", ("travel", "paper", "uniform"), default="travel")
+    if law == "uniform":
+        # The uniform-filling law (serialdyn.weld.process): constant speed over the whole seam, the
+        # weave laid by length; it takes the duration of the paper's law or of a given speed.
+        t.check_keys(("law", "speed", "period", "sample_rate"))
+        if t.has("speed") == t.has("period"):
+            raise t.error("law", "the uniform law needs either its speed (m/s) or, on an ellipse, the period T (s) "
+                                 "of the paper's law whose duration it keeps")
+        if t.has("speed"):
+            return TravelLaw(seam.length, t.number("speed", "the travel speed, m/s", minimum=0.0, strict=True))
+        if not isinstance(seam, EllipseSeam):
+            raise t.error("period", f"a period (the paper's law, eq. 8) needs an ellipse seam; the seam is a "
+                                    f"{seam.kind}: give the speed")
+        return PaperLaw(t.number("period", "T, the time of a full ellipse, s", minimum=0.0, strict=True),
+                        seam.theta0, seam.theta1)
     if law == "paper":
         t.check_keys(("law", "period", "sample_rate"))
         if not isinstance(seam, EllipseSeam):
@@ -417,12 +433,12 @@ def parse_weld(text: str, source: str = "<text>", overrides: Mapping[str, Mappin
         raise SeamFileError(f"{where}: not valid TOML: {msg}") from None
     loc = _Locator(text)
     root = _Table(data, (), source, loc)
-    root.check_keys(("title", "seam", "time", "weave", "tool"))
+    root.check_keys(("title", "seam", "time", "weave", "tool", "process"))
     title = root.get("title", "")
     if not isinstance(title, str):
         raise root.error("title", f"expected a string, got {title!r}")
     tables: dict[str, _Table | None] = {}
-    for name in ("seam", "time", "weave", "tool"):
+    for name in ("seam", "time", "weave", "tool", "process"):
         tables[name] = root.subtable(name)
     for name, values in (overrides or {}).items():
         if not values:
@@ -445,7 +461,12 @@ def parse_weld(text: str, source: str = "<text>", overrides: Mapping[str, Mappin
     law = _law(time, seam)
     rate = time.number("sample_rate", "samples per second", default=DEFAULT_SAMPLE_RATE, minimum=0.0, strict=True)
     weave = _weave(tables["weave"]) if tables["weave"] is not None else None
-    return WeldSpec(source, title, seam, law, weave, _tool(tables["tool"]), rate)
+    if time.get("law") == "uniform":
+        filling = uniform_filling_law(seam, law, weave.weave if weave else None)
+        law = filling.law
+        weave = WeaveSpec(filling.weave, weave.mode, weave.joint) if weave else None
+    process = process_from_table(tables["process"]) if tables["process"] is not None else None
+    return WeldSpec(source, title, seam, law, weave, _tool(tables["tool"]), rate, process)
 
 
 def load_weld(path, overrides: Mapping[str, Mapping] | None = None) -> WeldSpec:
