@@ -141,10 +141,10 @@ def test_the_ttr_swing_maps_to_l3_sin_phi_times_the_seams_turn_on_the_bead():
     the ellipse by the factor 2 sin(theta) / sqrt(cos^2 + 4 sin^2) (0 at the start, 1 at pi/2) in the
     weave frame of the instant; on the bead (foot-point coordinates) the part along the seam shifts
     the offset by about kappa d^2 / 2, d the part along, kappa the seam's curvature."""
-    from serialdyn.commands.weld import compute
+    from serialdyn.weld import weld
 
     spec = load_weld(EXAMPLES / "paper.toml")
-    run = compute("ttr", spec)
+    run = weld("ttr", spec)
     p = TTRParameters()
     assert run.process.bead_point == "G"
     theta = 2 * math.pi * run.motion.t / p.T

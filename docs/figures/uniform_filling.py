@@ -11,11 +11,11 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from serialdyn.commands.weld import compute
 from serialdyn.motion.seamfile import load_weld
 from serialdyn.motion.seams import LineSeam
 from serialdyn.motion.timelaws import TravelLaw, sample_times
 from serialdyn.motion.weaving import Pattern, Weave, weld_path
+from serialdyn.weld import weld
 from serialdyn.weld.process import deposit_map, uniform_spec
 
 HERE = Path(__file__).resolve().parent
@@ -48,7 +48,7 @@ def paper_runs():
     """The paper's weld (examples/seams/paper.toml) with its law theta = 2 pi t / T and with the
     uniform-filling law of the same duration."""
     spec = load_weld(PAPER)
-    return {"paper": compute("ttr", spec), "uniform": compute("ttr", uniform_spec(spec))}
+    return {"paper": weld("ttr", spec), "uniform": weld("ttr", uniform_spec(spec))}
 
 
 def law_table(runs) -> str:

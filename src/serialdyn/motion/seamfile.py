@@ -13,6 +13,7 @@ import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,7 +29,9 @@ from serialdyn.motion.seams import (
 )
 from serialdyn.motion.timelaws import PaperLaw, Ramp, TimeLawError, TravelLaw
 from serialdyn.motion.weaving import Pattern, Weave, WeaveError, WeaveMode
-from serialdyn.weld.process import Process, process_from_table, uniform_filling_law
+
+if TYPE_CHECKING:
+    from serialdyn.weld.process import Process
 
 DEFAULT_SAMPLE_RATE = 100.0
 """Samples per second of weld, as ``serialdyn ttr``."""
@@ -460,6 +463,9 @@ def parse_weld(text: str, source: str = "<text>", overrides: Mapping[str, Mappin
                                "or law = \"paper\" with a period)")
     law = _law(time, seam)
     rate = time.number("sample_rate", "samples per second", default=DEFAULT_SAMPLE_RATE, minimum=0.0, strict=True)
+    # The process belongs to the weld package, which reads seam files itself: imported here, not above.
+    from serialdyn.weld.process import process_from_table, uniform_filling_law
+
     weave = _weave(tables["weave"]) if tables["weave"] is not None else None
     if time.get("law") == "uniform":
         filling = uniform_filling_law(seam, law, weave.weave if weave else None)

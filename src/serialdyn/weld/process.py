@@ -737,6 +737,39 @@ def weld_process(seam: Seam, law: TravelLaw | PaperLaw, t: np.ndarray, bead: Poi
     return WeldProcess(metrics, deposit, bead_point)
 
 
+def process_of_weld(robot, spec, t: np.ndarray, path, solution, weave_joint: int | None, path_at, tracked, tip,
+                    tcp: str = "TCP") -> WeldProcess:
+    """:func:`weld_process` for a weld of :func:`serialdyn.weld.weld`: ``spec`` its seam file, ``path``
+    its :class:`~serialdyn.motion.weaving.WeldPath` at the times ``t``, ``path_at(times)`` the path at
+    any times, ``solution`` the IK's :class:`~serialdyn.ik.IKSolution`, ``tracked`` and ``tip`` the
+    kinematics of the tracked point and of the robot's tip along the weld's motion.
+
+    The bead is laid by the torch tip: the tracked point, unless a joint weave swings the tool about
+    it without moving it (the TTR robot's O3, on the axis of phi32), in which case the robot's tip (G,
+    eq. 10) weaves. Between samples the tip comes exactly from the tool path for a geometric weave, and
+    for a joint weave from the IK's motion (smooth: quintic Hermite) plus the exact weave through the
+    forward kinematics.
+    """
+    from serialdyn.kinematics import point_kinematics
+    from serialdyn.motion.core import Motion
+
+    swung = weave_joint is not None and solution.point.name != tcp
+    bead, point = (tip, robot.tip_point) if swung else (tracked, solution.point)
+    if weave_joint is None:
+        def position_at(times: np.ndarray) -> np.ndarray:
+            return path_at(times).tool.position
+    else:
+        def position_at(times: np.ndarray) -> np.ndarray:
+            m = solution.motion
+            q = hermite_quintic(m.t, m.q, m.dq, m.ddq, times)
+            q[:, weave_joint] += path_at(times).joint_weave.value
+            zero = np.zeros_like(q)
+            return point_kinematics(robot, Motion(times, q, zero, zero), point).position_0
+
+    return weld_process(spec.seam, spec.law, t, PointPath(bead.position_0, bead.velocity_0, bead.acceleration_0),
+                        path.travel.value, spec.process, spec.tool.z_axis, point.name, position_at=position_at)
+
+
 def uniform_spec(spec):
     """A seam file's weld (:class:`serialdyn.motion.seamfile.WeldSpec`) with its time law and weave
     replaced by :func:`uniform_filling_law`, keeping the weld's duration."""
@@ -750,6 +783,6 @@ def uniform_spec(spec):
 
 __all__ = [
     "DepositMap", "Process", "ProcessError", "ProcessMetrics", "UniformFilling", "Uniformity", "WeldProcess",
-    "deposit_map", "hermite_quintic", "process_from_table", "process_metrics", "seam_coordinates",
+    "deposit_map", "hermite_quintic", "process_from_table", "process_metrics", "process_of_weld", "seam_coordinates",
     "uniform_filling_law", "uniform_spec", "weld_process",
 ]
