@@ -42,6 +42,15 @@ IK_RTOL = 1e-12
 """Largest position error accepted, as a fraction of the size of the problem (the largest
 coordinate of the path or of the robot's offsets); orientation errors in rad times that size."""
 
+AVOID_ITERATIONS = 60
+AVOID_MAX_STEP = 0.2
+"""Largest change of the joints in one step down the redundancy cost, rad or m."""
+AVOID_GRADIENT_STEP = 1e-6
+"""Central-difference step for the gradient of the redundancy cost in joint space (a search
+direction, not a rate: the motion's rates stay analytic)."""
+AVOID_RTOL = 1e-9
+"""The descent stops when a step lowers the cost by less than this fraction."""
+
 MAX_BLOCK = 512
 """Most samples solved together from one prediction."""
 
@@ -86,9 +95,12 @@ class PointTarget:
         Time, s.
     position, velocity, acceleration : ndarray, shape (N, 3)
         In T0: m, m/s, m/s^2.
-    orientation : ndarray, shape (3, 3), or None
-        A constant orientation of the point's body: its columns are the body frame's x, y, z axes in
-        T0 (the transpose of the paper's ``a_k0``). None leaves the orientation free.
+    orientation : ndarray, shape (3, 3) or (N, 3, 3), or None
+        The orientation of the point's body, constant or at each sample: its columns are the body
+        frame's x, y, z axes in T0 (the transpose of the paper's ``a_k0``). None leaves it free.
+    angular_velocity, angular_acceleration : ndarray, shape (N, 3), or None
+        ``omega`` (rad/s) and ``epsilon`` (rad/s^2) of that orientation in T0 (None: it is constant),
+        for instance a torch frame turning with the seam (:func:`serialdyn.motion.torch.torch_frames`).
     """
 
     t: np.ndarray
@@ -96,10 +108,26 @@ class PointTarget:
     velocity: np.ndarray
     acceleration: np.ndarray
     orientation: np.ndarray | None = None
+    angular_velocity: np.ndarray | None = None
+    angular_acceleration: np.ndarray | None = None
 
     def slice(self, idx) -> PointTarget:
+        orientation = self.orientation
+        if orientation is not None and np.ndim(orientation) == 3:
+            orientation = orientation[idx]
+        w, e = self.angular_velocity, self.angular_acceleration
         return PointTarget(self.t[idx], self.position[idx], self.velocity[idx], self.acceleration[idx],
-                           self.orientation)
+                           orientation, None if w is None else w[idx], None if e is None else e[idx])
+
+    def rotations(self) -> np.ndarray:
+        """The orientation at every sample, (N, 3, 3)."""
+        return np.broadcast_to(self.orientation, (self.t.shape[0], 3, 3))
+
+    def rates(self) -> tuple[np.ndarray, np.ndarray]:
+        """``omega`` and ``epsilon`` at every sample (zero for a constant orientation), each (N, 3)."""
+        zero = np.zeros((self.t.shape[0], 3))
+        return (zero if self.angular_velocity is None else self.angular_velocity,
+                zero if self.angular_acceleration is None else self.angular_acceleration)
 
 
 @dataclass(frozen=True)
@@ -200,6 +228,29 @@ def _fmt(p: np.ndarray) -> str:
     return "[" + ", ".join(f"{x:.6g}" for x in p) + "] m"
 
 
+def redundancy_cost(robot: Robot, point: BodyPoint, q: np.ndarray, active: tuple[int, ...]) -> np.ndarray:
+    """What the redundancy of a task is spent on, per configuration ``q`` (N, n): shape (N,).
+
+    .. math::
+        H(q) = \\frac{1}{k} \\sum_j \\left(\\frac{q_j - \\bar q_j}{\\Delta_j / 2}\\right)^2
+               - \\ln \\frac{\\sigma_{min}}{\\sigma_{max}}
+
+    over the ``k`` active joints with finite limits (``bar q`` the middle of a joint's range, ``Delta``
+    its width), and the singular values of the point's 6-row Jacobian over the active joints: 0 at
+    the middle of every range in a pose as far from singular as the arm allows, growing without bound
+    towards a limit or a singular pose.
+    """
+    lo = np.array([robot.bodies[j].q_min for j in active])
+    hi = np.array([robot.bodies[j].q_max for j in active])
+    finite = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
+    x = q[:, list(active)]
+    mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    limits = (((x[:, finite] - mid[finite]) / half[finite]) ** 2).sum(axis=1) / max(len(active), 1)
+    sv = np.linalg.svd(task_jacobian(robot, point, q, active, True), compute_uv=False)
+    with np.errstate(divide="ignore"):
+        return limits - np.log(sv[:, -1] / sv[:, 0])
+
+
 def task_jacobian(robot: Robot, point: BodyPoint, q: np.ndarray, active: tuple[int, ...],
                   orientation: bool) -> np.ndarray:
     """The task Jacobian over the active joints at configurations ``q`` (N, n): shape (N, 3 or 6, k),
@@ -250,6 +301,17 @@ class NumericalIK:
         task. Default: 0 clipped into each joint's limits. It selects the solution branch.
     orientation : bool
         Whether targets carry an orientation (6 task rows) or not (3 rows).
+    free_axis : bool
+        With ``orientation``: follow only the direction of the torch axis ``axis`` (fixed in the body),
+        leaving the rotation about it free (5 task rows, a 5-axis task). The redundancy this leaves on
+        a six-joint arm is resolved as for any redundant task (see :meth:`solve`), after ``avoid``
+        has used it at the first sample.
+    axis : array_like, shape (3,)
+        The torch axis in the frame of the point's body (default its z axis; a bent torch's is tilted).
+    avoid : bool
+        For a redundant task: before following the path, move the first sample along the null space
+        of the task, down the gradient of :func:`redundancy_cost` (joint limits and singular poses),
+        and hold the null-space coordinates there.
     singular_rtol : float
         Stop where the task Jacobian's ``sigma_min / sigma_max`` falls to this (the criterion of
         :func:`serialdyn.jacobians.singularities`), or where it has a local minimum below its square
@@ -260,14 +322,24 @@ class NumericalIK:
     """
 
     def __init__(self, robot: Robot, point=None, initial=None, orientation: bool = False,
-                 singular_rtol: float = SINGULAR_RTOL):
+                 singular_rtol: float = SINGULAR_RTOL, free_axis: bool = False, avoid: bool = False,
+                 axis=(0.0, 0.0, 1.0)):
         self.robot = robot
+        axis = np.asarray(axis, dtype=float)
+        if axis.shape != (3,) or not np.linalg.norm(axis) > 0:
+            raise ValueError(f"axis: expected a non-zero 3-vector in the body's frame, got {axis!r}")
+        # The axis and two directions across it, fixed in the body: their images by the target's
+        # orientation are the torch axis and the directions in which its error is measured.
+        self._axes = np.linalg.svd(np.outer(axis, axis))[0][:, [1, 2, 0]]
+        self._axes[:, 2] = axis / np.linalg.norm(axis)
         self.point = find_point(robot, point)
         self.orientation = bool(orientation)
+        self.free_axis = bool(free_axis) and self.orientation
+        self.avoid = bool(avoid)
         self.active = active_joints(robot, self.point, self.orientation)
         if not self.active:
             raise ValueError(f"no joint of robot {robot.name!r} moves point {self.point.name!r}")
-        self.rows = 6 if self.orientation else 3
+        self.rows = (5 if self.free_axis else 6) if self.orientation else 3
         lo = np.array([b.q_min for b in robot.bodies])
         hi = np.array([b.q_max for b in robot.bodies])
         if initial is None:
@@ -302,14 +374,34 @@ class NumericalIK:
         jac = _jacobian(state, self.point, self.active, self.orientation, n)
         if self.orientation:
             rot = np.swapaxes(stack_mats([state.a_k0[self.point.body]], n)[:, 0], 1, 2)
-            err_r = rotation_vector(target.orientation @ np.swapaxes(rot, 1, 2))
+            goal = target.rotations()
+            if self.free_axis:
+                # The rotation vector that turns the body's torch axis onto the target's, and the angular
+                # velocity, both seen along two directions across the target's axis: the spin about it is
+                # left free.
+                zc, zt = rot @ self._axes[:, 2], goal @ self._axes[:, 2]
+                c = np.cross(zc, zt)
+                sn = np.linalg.norm(c, axis=1)
+                angle = np.arctan2(sn, np.einsum("ni,ni->n", zc, zt))
+                factor = np.divide(angle, sn, out=np.ones_like(sn), where=sn > 1e-300)
+                u = goal @ self._axes[:, :2]
+                err_r = np.einsum("nik,ni->nk", u, c * factor[:, None])
+                jac = np.concatenate([jac[:, :3], np.einsum("nik,nij->nkj", u, jac[:, 3:])], axis=1)
+            else:
+                err_r = rotation_vector(goal @ np.swapaxes(rot, 1, 2))
+                jac = jac.copy()
             err = np.concatenate([err, scale * err_r], axis=1)
-            jac = jac.copy()
             jac[:, 3:] *= scale
         return err, jac
 
-    def _bias(self, q: np.ndarray, dq: np.ndarray, scale: float) -> np.ndarray:
-        """``dJ/dt dq``: the task acceleration at ``ddq = 0`` (weighted like the task rows)."""
+    def _bias(self, q: np.ndarray, dq: np.ndarray, scale: float, target: PointTarget) -> np.ndarray:
+        """``dJ/dt dq``: the task acceleration at ``ddq = 0`` (weighted like the task rows).
+
+        For a free axis the rows are ``u_i . omega`` with ``u_i`` the target's x and y axes, which turn
+        with the target (``du_i/dt = omega_t x u_i``): keeping ``u_i . (omega - omega_t) = 0`` asks
+        ``u_i . epsilon = u_i . epsilon_t - (omega_t x u_i) . (omega - omega_t)``, whose second term
+        goes with the bias.
+        """
         n = q.shape[0]
         state = self._state(q, dq)
         ps = point_state(state, self.point.body, self.r)
@@ -318,7 +410,24 @@ class NumericalIK:
             return acc
         a_k0 = stack_mats([state.a_k0[self.point.body]], n)[:, 0]
         eps = np.einsum("nji,nj->ni", a_k0, stack_vecs([state.epsilon[self.point.body]], n)[:, 0])
+        if self.free_axis:
+            omega = np.einsum("nji,nj->ni", a_k0, stack_vecs([state.omega[self.point.body]], n)[:, 0])
+            w_t, _ = target.rates()
+            u = target.rotations() @ self._axes[:, :2]
+            turn = np.einsum("nik,ni->nk", np.cross(w_t[:, :, None], u, axis=1), omega - w_t)
+            eps = np.einsum("nik,ni->nk", u, eps) + turn
         return np.concatenate([acc, scale * eps], axis=1)
+
+    def _task_rates(self, target: PointTarget, scale: float) -> tuple[np.ndarray, np.ndarray]:
+        """The task's velocity and acceleration rows (weighted like the task rows)."""
+        if not self.orientation:
+            return target.velocity, target.acceleration
+        w, e = target.rates()
+        if self.free_axis:
+            u = target.rotations() @ self._axes[:, :2]
+            w, e = np.einsum("nik,ni->nk", u, w), np.einsum("nik,ni->nk", u, e)
+        return (np.concatenate([target.velocity, scale * w], axis=1),
+                np.concatenate([target.acceleration, scale * e], axis=1))
 
     # -- solving -----------------------------------------------------------------------------------
     def _first(self, target: PointTarget, scale: float, tol: float) -> np.ndarray:
@@ -399,12 +508,10 @@ class NumericalIK:
         err, jac = self._evaluate(q, target, scale)
         pinv = np.linalg.pinv(self._augment(jac))
         pad = np.zeros((n, 0 if self._z is None else self._z.shape[0]))
-        vel = target.velocity if not self.orientation else np.concatenate([target.velocity, np.zeros((n, 3))], axis=1)
+        vel, acc = self._task_rates(target, scale)
         dq = np.zeros_like(q)
         dq[:, act] = np.einsum("nij,nj->ni", pinv, np.concatenate([vel, pad], axis=1))
-        acc = (target.acceleration if not self.orientation
-               else np.concatenate([target.acceleration, np.zeros((n, 3))], axis=1))
-        rhs = acc - self._bias(q, dq, scale)
+        rhs = acc - self._bias(q, dq, scale, target)
         ddq = np.zeros_like(q)
         ddq[:, act] = np.einsum("nij,nj->ni", pinv, np.concatenate([rhs, pad], axis=1))
         miss_v = np.abs(np.einsum("nij,nj->ni", jac, dq[:, act]) - vel).max(axis=1)
@@ -426,6 +533,8 @@ class NumericalIK:
         out = _Arrays(np.tile(self.initial, (n_samples, 1)), n_samples)
         first = target.slice(slice(0, 1))
         q_first = self._first(first, scale, tol)
+        if self.avoid and len(self.active) > self.rows:
+            q_first = self._away_from_limits(q_first, first, scale, tol)
         self._setup_null_space(q_first, first, scale)
         q_first, ok, _ = self._newton(q_first[None, :], first, scale, tol)
         if not ok:
@@ -454,6 +563,45 @@ class NumericalIK:
                 block = min(2 * block, MAX_BLOCK)
         return IKSolution(Motion(t, out.q, out.dq, out.ddq), self.point, self.active, out.resid, out.ratio,
                           out.manip, "numerical (damped least squares, continuation)")
+
+    def _away_from_limits(self, q: np.ndarray, target: PointTarget, scale: float, tol: float) -> np.ndarray:
+        """Descend :func:`redundancy_cost` along the null space of the task at one sample: the step is
+        ``-Z Z^T grad`` (``Z`` the null space of the task Jacobian), halved until the cost falls, and
+        each trial is brought back onto the task by Newton's method."""
+        act = list(self.active)
+
+        def cost(x: np.ndarray) -> float:
+            return float(redundancy_cost(self.robot, self.point, x[None, :], self.active)[0])
+
+        current = cost(q)
+        for _ in range(AVOID_ITERATIONS):
+            _, jac = self._evaluate(q[None, :], target, scale)
+            z = np.linalg.svd(jac[0])[2][self.rows:]
+            grad = np.zeros(len(act))
+            for i, j in enumerate(act):
+                e = np.zeros_like(q)
+                e[j] = AVOID_GRADIENT_STEP
+                grad[i] = (cost(q + e) - cost(q - e)) / (2 * AVOID_GRADIENT_STEP)
+            step = -z.T @ (z @ grad)
+            size = float(np.linalg.norm(step))
+            if size <= 1e-12:
+                break
+            step *= min(1.0, AVOID_MAX_STEP / size)
+            for _ in range(20):
+                trial = q.copy()
+                trial[act] += step
+                trial, ok, _ = self._newton(trial[None, :], target, scale, tol)
+                trial = trial[0]
+                if ok and _limit_violation(self.robot, trial[None, :], 0.0) is None and cost(trial) < current:
+                    break
+                step *= 0.5
+            else:
+                break
+            if current - cost(trial) <= AVOID_RTOL * abs(current):
+                q = trial
+                break
+            q, current = trial, cost(trial)
+        return q
 
     def _setup_null_space(self, q0: np.ndarray, target: PointTarget, scale: float) -> None:
         k = len(self.active)
@@ -637,5 +785,5 @@ def add_joint_weave(motion: Motion, joint: int, weave: ScalarLaw) -> Motion:
 
 __all__ = [
     "IKError", "IKSolution", "NumericalIK", "PointTarget", "active_joints", "add_joint_weave", "check_limits",
-    "rotation_vector", "task_jacobian", "ttr_geometry", "ttr_inverse_kinematics",
+    "redundancy_cost", "rotation_vector", "task_jacobian", "ttr_geometry", "ttr_inverse_kinematics",
 ]

@@ -31,6 +31,7 @@ from serialdyn.motion.timelaws import PaperLaw, Ramp, TimeLawError, TravelLaw
 from serialdyn.motion.weaving import Pattern, Weave, WeaveError, WeaveMode
 
 if TYPE_CHECKING:
+    from serialdyn.motion.torch import Torch
     from serialdyn.weld.process import Process
 
 DEFAULT_SAMPLE_RATE = 100.0
@@ -100,6 +101,7 @@ class WeldSpec:
     tool: ToolSpec
     sample_rate: float
     process: Process | None = None
+    torch: Torch | None = None
 
 
 class _Locator:
@@ -436,12 +438,12 @@ def parse_weld(text: str, source: str = "<text>", overrides: Mapping[str, Mappin
         raise SeamFileError(f"{where}: not valid TOML: {msg}") from None
     loc = _Locator(text)
     root = _Table(data, (), source, loc)
-    root.check_keys(("title", "seam", "time", "weave", "tool", "process"))
+    root.check_keys(("title", "seam", "time", "weave", "tool", "process", "torch"))
     title = root.get("title", "")
     if not isinstance(title, str):
         raise root.error("title", f"expected a string, got {title!r}")
     tables: dict[str, _Table | None] = {}
-    for name in ("seam", "time", "weave", "tool", "process"):
+    for name in ("seam", "time", "weave", "tool", "process", "torch"):
         tables[name] = root.subtable(name)
     for name, values in (overrides or {}).items():
         if not values:
@@ -472,7 +474,16 @@ def parse_weld(text: str, source: str = "<text>", overrides: Mapping[str, Mappin
         law = filling.law
         weave = WeaveSpec(filling.weave, weave.mode, weave.joint) if weave else None
     process = process_from_table(tables["process"]) if tables["process"] is not None else None
-    return WeldSpec(source, title, seam, law, weave, _tool(tables["tool"]), rate, process)
+    tool = _tool(tables["tool"])
+    torch = None
+    if tables["torch"] is not None:
+        from serialdyn.motion.torch import torch_from_table
+
+        if tool.x_axis is not None:
+            raise tables["tool"].error("x_axis", "a [torch] sets the orientation along the seam; expected no "
+                                                 "x_axis in [tool]")
+        torch = torch_from_table(tables["torch"], seam, -tool.z_axis)
+    return WeldSpec(source, title, seam, law, weave, tool, rate, process, torch)
 
 
 def load_weld(path, overrides: Mapping[str, Mapping] | None = None) -> WeldSpec:

@@ -34,6 +34,7 @@ from serialdyn.model import BodyPoint, Robot, find_point, joint_units
 from serialdyn.motion.core import Motion
 from serialdyn.motion.seamfile import WeldSpec, load_weld
 from serialdyn.motion.timelaws import sample_times
+from serialdyn.motion.torch import torch_frames
 from serialdyn.motion.weaving import WeaveError, WeaveMode, WeldPath, weld_path
 from serialdyn.sizing import actuator_sizing
 from serialdyn.weld.process import process_of_weld
@@ -100,7 +101,7 @@ def _solver(robot: Robot, spec: WeldSpec, pt: BodyPoint, ik: str) -> _Solver:
     if ik not in IK_CHOICES:
         raise WeldError(f"ik={ik!r}: expected one of {', '.join(IK_CHOICES)}")
     ttr = ttr_geometry(robot)
-    orientation = spec.tool.orientation is not None
+    orientation = spec.tool.orientation is not None or spec.torch is not None
     closed = ttr is not None and pt.body == 2 and not np.any(pt.position) and not orientation and ik != "numerical"
     if ik == "closed-form" and not closed:
         raise WeldError("ik='closed-form': the closed form (eq. 9) is for the TTR robot following O3 without a "
@@ -111,7 +112,9 @@ def _solver(robot: Robot, spec: WeldSpec, pt: BodyPoint, ik: str) -> _Solver:
 
         return _Solver(solve, lambda target, guess: solve(target).motion)
     try:
-        numerical = NumericalIK(robot, pt, initial=spec.tool.initial, orientation=orientation)
+        free = spec.torch is not None and spec.torch.free_rotation
+        numerical = NumericalIK(robot, pt, initial=spec.tool.initial, orientation=orientation, free_axis=free,
+                                avoid=free, axis=spec.torch.axis_in_body if spec.torch is not None else (0, 0, 1))
     except ValueError as exc:
         raise WeldError(str(exc)) from None
     return _Solver(numerical.solve, numerical.at)
@@ -135,6 +138,11 @@ class _Track:
             raise WeldError(f"{self.spec.source}: {exc}") from None
 
     def target(self, p: WeldPath) -> PointTarget:
+        if self.spec.torch is not None:
+            frames = torch_frames(self.spec.seam, p.travel, self.spec.torch)
+            return PointTarget(p.t, p.tool.position, p.tool.velocity, p.tool.acceleration,
+                               frames.rotation @ self.spec.torch.body_rotation.T, frames.angular_velocity,
+                               frames.angular_acceleration)
         return PointTarget(p.t, p.tool.position, p.tool.velocity, p.tool.acceleration, self.spec.tool.orientation)
 
     def state(self, p: WeldPath, guess: np.ndarray) -> Motion:
@@ -214,7 +222,8 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
     forces = inverse_dynamics(robot, motion, method)
     cont = weld_continuity(robot, track, ik_motion=solution.motion, motion=motion, forces=forces.Q, path=path,
                            method=method)
-    jac = task_jacobian(robot, solution.point, motion.q, solution.active, spec.tool.orientation is not None)
+    jac = task_jacobian(robot, solution.point, motion.q, solution.active,
+                        spec.tool.orientation is not None or spec.torch is not None)
     tracked, tip = point_kinematics(robot, motion, solution.point), point_kinematics(robot, motion)
     return WeldResult(
         robot=robot, spec=spec, path=path, ik=solution, weave_joint=j_weave, motion=motion,

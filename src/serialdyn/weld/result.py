@@ -270,7 +270,8 @@ class WeldResult:
             f"- Time law: {spec.law.describe()}",
             f"- Weave: {weave_text}",
             f"- Tracked point: {self.ik.point.name}; inverse kinematics: {self.ik.method}"
-            + (", orientation held" if spec.tool.orientation is not None else ""),
+            + (", orientation held" if spec.tool.orientation is not None or spec.torch is not None else ""),
+            *([f"- Torch, relative to the seam: {spec.torch.describe()}"] if spec.torch is not None else []),
             f"- Samples: {m.samples} over 0..{_g(float(m.t[-1]))} s ({_g(spec.sample_rate)} per second); "
             f"largest IK residual {float(self.ik.residual.max()):.3g}",
             "- Inverse dynamics: " + self.forces.method,
