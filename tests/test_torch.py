@@ -207,3 +207,23 @@ def test_bad_torch_tables_name_the_line_and_what_was_expected(body, line, match)
     with pytest.raises(SeamFileError, match=match) as info:
         parse_weld(head + body, "bad.toml")
     assert str(info.value).startswith(f"bad.toml:{line}: "), str(info.value)
+
+
+def test_weld_chooses_the_spin_of_a_bent_torch_along_the_seam():
+    """examples/seams/arc_torch_5axis.toml: the spin about the torch axis is chosen along the seam by
+    the null-space gradient of the redundancy cost, then followed as a 6-row task."""
+    spec = load_weld(EXAMPLES / "arc_torch_5axis.toml")
+    robot = ur5_like()
+    result = weld(robot, spec)
+    spin = result.spin
+    assert spin is not None and spin.iterations >= 1
+    assert spin.cost < spin.cost_start and spin.ratio >= spin.ratio_start
+    torch = result.spec.torch
+    assert not torch.free_rotation and torch.rotation == spin.law
+    frames = torch_frames(spec.seam, result.path.travel, torch)
+    alpha, tau, gamma = torch_angles(body_rotations(robot, result.motion, 5) @ torch.body_rotation,
+                                     frames.seam_frame)
+    assert np.abs(alpha - 0.3).max() <= ANGLE_ATOL and np.abs(tau - 0.2).max() <= ANGLE_ATOL
+    assert np.abs(gamma - spin.law.evaluate(result.path.travel.value)[0]).max() <= ANGLE_ATOL
+    assert np.abs(result.tracked.position_0 - result.path.tool.position).max() <= 1e-12
+    assert "5-axis task: spin about the torch axis chosen along the seam" in result.summary_markdown()

@@ -10,7 +10,7 @@ Jacobians, and the one-sided limits of every quantity at every breakpoint of the
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -39,6 +39,7 @@ from serialdyn.motion.weaving import WeaveError, WeaveMode, WeldPath, weld_path
 from serialdyn.sizing import actuator_sizing
 from serialdyn.weld.process import process_of_weld
 from serialdyn.weld.result import WeldResult
+from serialdyn.weld.spin import spin_law
 
 TTR_POINT = "O3"
 """The TTR robot's seam is the path of O3 (eq. 8-9); the electrode tip G weaves with phi32."""
@@ -213,6 +214,14 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
     if spec.weave is not None and spec.weave.mode is WeaveMode.JOINT:
         j_weave = joint_index(robot, spec.weave.joint)
     t = sample_times(spec.law.duration, spec.sample_rate)
+    spin = None
+    if spec.torch is not None and spec.torch.free_rotation:
+        # A 5-axis task: the spin about the torch axis is chosen along the whole seam, then followed
+        # as a 6-row task (serialdyn.weld.spin).
+        free = _Track(spec, _solver(robot, spec, tool_point(robot, spec, point), ik), j_weave)
+        spin = spin_law(robot, tool_point(robot, spec, point), spec.torch, free.path, spec.law.duration,
+                        spec.tool.initial, spec.seam)
+        spec = replace(spec, torch=replace(spec.torch, rotation=spin.law, free_rotation=False))
     track = _Track(spec, _solver(robot, spec, tool_point(robot, spec, point), ik), j_weave)
     path = track.path(t)
     target = track.target(path)
@@ -231,7 +240,7 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
         forces=forces, sizing=actuator_sizing(forces, motion), continuity=cont,
         limits=joint_limits(robot, motion, forces.Q), task=manipulability(jac, t),
         tip_jacobian=manipulability(point_jacobian_0(robot, motion)[:, :3], t),
-        process=process_of_weld(robot, spec, t, path, solution, j_weave, track.path, tracked, tip, TCP),
+        process=process_of_weld(robot, spec, t, path, solution, j_weave, track.path, tracked, tip, TCP), spin=spin,
     )
 
 

@@ -528,8 +528,8 @@ class DepositMap:
         from matplotlib.figure import Figure
 
         fig = Figure(figsize=(9.0, 3.6))
-        fig.subplots_adjust(left=0.08, right=0.9, top=0.86, bottom=0.15, wspace=0.08)
-        grid = fig.add_gridspec(1, 2, width_ratios=(5, 1))
+        fig.subplots_adjust(left=0.08, right=0.9, top=0.86, bottom=0.15)
+        grid = fig.add_gridspec(1, 2, width_ratios=(5, 1), wspace=0.12)
         ax = fig.add_subplot(grid[0, 0])
         side = fig.add_subplot(grid[0, 1], sharey=ax)
         if self.deposit_rate is not None:
@@ -547,6 +547,7 @@ class DepositMap:
         w_mid = 0.5 * (self.w_edges[1:] + self.w_edges[:-1])
         side.plot(prof, 1e3 * w_mid, color="C0")
         side.set_xlim(left=0.0)
+        side.locator_params(axis="x", nbins=2)
         side.tick_params(labelleft=False, labelsize=7)
         side.set_xlabel("mean along s", fontsize=8)
         side.grid(True, alpha=0.3)

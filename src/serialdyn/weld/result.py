@@ -21,6 +21,7 @@ from serialdyn.motion.timelaws import Ramp, TravelLaw
 from serialdyn.motion.weaving import WeldPath
 from serialdyn.sizing import ActuatorSizing
 from serialdyn.weld.process import WeldProcess
+from serialdyn.weld.spin import SpinChoice
 
 
 def _g(x: float) -> str:
@@ -68,6 +69,9 @@ class WeldResult:
     process : WeldProcess or None
         Travel speed, heat input and deposit per length along the seam, and the deposit map
         (:mod:`serialdyn.weld.process`).
+    spin : SpinChoice or None
+        For a 5-axis torch (``free_rotation``), the spin about its axis chosen along the seam
+        (:mod:`serialdyn.weld.spin`); ``spec.torch.rotation`` is then that law.
     """
 
     robot: Robot
@@ -85,6 +89,7 @@ class WeldResult:
     task: Manipulability
     tip_jacobian: Manipulability
     process: WeldProcess | None = None
+    spin: SpinChoice | None = None
 
     # -- display -------------------------------------------------------------------------------------
 
@@ -272,6 +277,7 @@ class WeldResult:
             f"- Tracked point: {self.ik.point.name}; inverse kinematics: {self.ik.method}"
             + (", orientation held" if spec.tool.orientation is not None or spec.torch is not None else ""),
             *([f"- Torch, relative to the seam: {spec.torch.describe()}"] if spec.torch is not None else []),
+            *([f"- 5-axis task: {self.spin.describe()}"] if self.spin is not None else []),
             f"- Samples: {m.samples} over 0..{_g(float(m.t[-1]))} s ({_g(spec.sample_rate)} per second); "
             f"largest IK residual {float(self.ik.residual.max()):.3g}",
             "- Inverse dynamics: " + self.forces.method,
