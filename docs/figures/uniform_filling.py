@@ -144,7 +144,7 @@ def patterns_figure(maps):
 
 
 def main() -> None:
-    from serialdyn.plots import figure_bytes
+    from serialdyn.figures import figure_bytes
 
     runs = paper_runs()
     point, maps = pattern_maps(0.0), pattern_maps(LINE_SPOT)

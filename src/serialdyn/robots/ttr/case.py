@@ -14,6 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from serialdyn.dynamics import JointForces, virtual_powers
+from serialdyn.figures.formats import DEFAULT_FORMATS
 from serialdyn.io.motion_csv import force_header, joint_header
 from serialdyn.io.output import csv_bytes, write_folder
 from serialdyn.jacobians import Singularities, point_jacobian_0, singularities
@@ -25,10 +26,6 @@ from serialdyn.sizing import ActuatorSizing, actuator_sizing
 
 TIP = "G"
 """The electrode tip, whose path and velocity the table gives."""
-
-FIGURE_TITLES = {"f10": "Force f10 of the first actuator (Fig. 2)", "f21": "Force f21 of the second actuator (Fig. 3)",
-                 "m32": "Torque m32 of the third actuator (Fig. 4)"}
-
 
 @dataclass(frozen=True)
 class TTRCase:
@@ -165,31 +162,27 @@ class TTRCase:
         ]
         return "\n".join(lines)
 
-    def files(self, figures: bool = True) -> dict[str, bytes]:
+    def files(self, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS) -> dict[str, bytes]:
         """Every output file in memory: ``ttr.csv``, ``summary.md`` and (with ``figures``) the paper's
-        Figs. 2-4 and all forces, each as PNG and SVG."""
+        Figs. 2-4 and all forces (:mod:`serialdyn.figures.ttr`), in ``formats``."""
         out = {"ttr.csv": csv_bytes(self.columns(), self.table()), "summary.md": self.summary_markdown().encode()}
         if figures:
-            from serialdyn.charts import joint_force_chart, joint_forces_chart, render_charts
+            from serialdyn.figures import render, ttr_figures
 
-            names, units = self.robot.actuator_names, joint_units(self.robot).force
-            charts = {"forces": joint_forces_chart(self.forces, names, units,
-                                                   "TTR robot: actuator forces along the weld")}
-            charts.update({name: joint_force_chart(self.forces, j, name, units[j], FIGURE_TITLES.get(name, name))
-                           for j, name in enumerate(names)})
-            out.update(render_charts(charts))
+            out.update(render(ttr_figures(self), formats))
         return out
 
-    def write(self, out_dir: str | Path, figures: bool = True) -> list[Path]:
+    def write(self, out_dir: str | Path, figures: bool = True,
+              formats: tuple[str, ...] = DEFAULT_FORMATS) -> list[Path]:
         """Write :meth:`files` into the folder ``out_dir`` all at once; returns the paths written."""
-        return write_folder(Path(out_dir), self.files(figures))
+        return write_folder(Path(out_dir), self.files(figures, formats))
 
     def plot(self) -> dict:
-        """The actuator forces as ``{"forces": matplotlib.figure.Figure}``: f10, f21, m32 over time."""
-        from serialdyn.weldplots import forces_figure
+        """The figures as ``{name: matplotlib.figure.Figure}``: ``forces`` (f10, f21, m32 over time) and
+        one per actuator (the paper's Figs. 2-4 in its case)."""
+        from serialdyn.figures import ttr_figures
 
-        return {"forces": forces_figure(self.motion.t, self.forces.Q, self.robot.actuator_names,
-                                        joint_units(self.robot).force, "TTR robot: actuator forces along the weld")}
+        return {name: build() for name, build in ttr_figures(self).items()}
 
 
 def paper_case(params: TTRParameters | None = None, span: Span | str = Span.QUARTER, weaving: bool = True,
