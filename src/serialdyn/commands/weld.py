@@ -25,6 +25,7 @@ from serialdyn.motion.weaving import Pattern
 from serialdyn.report.options import add_html_argument, finish
 from serialdyn.weld import WeldError, weld
 from serialdyn.weld.pipeline import IK_CHOICES
+from serialdyn.weld.process import uniform_spec
 
 DEFAULT_OUT = Path("out/weld")
 
@@ -61,6 +62,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     m.add_argument("--speed", type=float, help="travel speed, m/s")
     m.add_argument("--ramp-time", type=float, help="time to reach the speed and to stop, s")
     m.add_argument("--rate", type=float, help="samples per second")
+    m.add_argument("--law", choices=("file", "uniform"), default="file",
+                   help="the seam file's time law, or the uniform-filling law: constant travel speed (the "
+                        "file's mean speed), the weave laid by length, so heat input and deposit per length "
+                        "are constant")
     k = p.add_argument_group("tool and inverse kinematics")
     k.add_argument("--point", help="the point that follows the seam: a robot point or O<k> (default: O3 for "
                                    "ttr, the robot's tip otherwise)")
@@ -131,6 +136,8 @@ def run(args: argparse.Namespace) -> int:
         spec = load_weld(args.seam, overrides(args))
     except SeamFileError as exc:
         raise CommandError(str(exc)) from None
+    if args.law == "uniform":
+        spec = uniform_spec(spec)
     try:
         result = weld(robot, spec, point=args.point, ik=args.ik, method=args.method)
     except IKError as exc:
@@ -154,5 +161,12 @@ def run(args: argparse.Namespace) -> int:
         worst = max(steps, key=lambda s: s.relative)
         print(f"continuity: forces step at {len({s.t for s in steps})} instants (largest: {worst.what} by "
               f"{worst.size:.4g} {worst.unit} at t = {worst.t:g} s, {worst.event}); see summary.md")
+    pm, dm = result.process.metrics, result.process.deposit
+    print(f"travel speed {1e3 * pm.travel_speed.min():.4g}..{1e3 * pm.travel_speed.max():.4g} mm/s "
+          f"({pm.speed_uniformity.describe()})"
+          + (f", heat input {pm.heat_input_kj_per_mm.min():.4g}..{pm.heat_input_kj_per_mm.max():.4g} kJ/mm"
+             if pm.heat_input is not None else ""))
+    print(f"deposit map of {result.process.bead_point}: width {1e3 * dm.width:.4g} mm; across "
+          f"{dm.across_uniformity.describe()}; along {dm.along_uniformity.describe()}")
     print(f"wrote {len(written)} files to {args.out}")
     return 0
