@@ -14,7 +14,8 @@ state its array set-up costs far more than its arithmetic. Here the same Newton-
   ``n_k = J_k epsilon_k + omega_k x J_k omega_k + m_k c_k x gamma_k + a^T n_{k+1} + r x a^T f_{k+1}``,
   and the joint force is ``u3 . f_k`` or ``u3 . n_k``.
 
-Column j of ``M`` is the force for ``ddq = e_j`` from rest without gravity, ``h = ID(q, dq, 0)``.
+``h = ID(q, dq, 0)``; column j of ``M`` is the force for ``ddq = e_j`` from rest without gravity,
+which :func:`composite_mass_matrix` obtains from composite bodies in one sweep.
 With numba (the ``jit`` extra) every function here is compiled on first use (and cached on disk);
 without it they run as plain Python, slowly but with the same results. The tests hold them equal
 to :mod:`serialdyn.dynamics.forward`.
@@ -85,38 +86,28 @@ def _cross(u0, u1, u2, v0, v1, v2):
 
 
 @jit
-def rnea(revolute, mass, com, inertia, a, r, g, dq, ddq, out, work, moving=True, first=0):
+def rnea(revolute, mass, com, inertia, a, r, g, dq, ddq, out, work):
     """Joint forces ``out`` (n,) of one state by Newton-Euler, with placements ``a``, ``r`` already
-    filled by :func:`placements`; ``g`` (3,) is gravity in T0 (zeros for none); ``work`` (n, 12).
-    ``moving=False`` says that ``dq`` is zero, and skips the velocity terms; ``first > 0`` says
-    moreover that gravity and the accelerations of the joints before ``first`` are zero, so that
-    the bodies before it stand still."""
+    filled by :func:`placements`; ``g`` (3,) is gravity in T0 (zeros for none); ``work`` (n, 12)."""
     n = dq.shape[0]
     w0 = w1 = w2 = 0.0
     e0 = e1 = e2 = 0.0
     y0, y1, y2 = -g[0], -g[1], -g[2]
-    for k in range(first):
-        for c in range(6):
-            work[k, c] = 0.0
-    for k in range(first, n):
+    for k in range(n):
         # acceleration of O_k carried from O_{k-1}, still in frame k-1
         r0, r1, r2 = r[k, 0], r[k, 1], r[k, 2]
         d0, d1, d2 = _cross(e0, e1, e2, r0, r1, r2)
         y0 += d0
         y1 += d1
         y2 += d2
-        if moving:
-            t0, t1, t2 = _cross(w0, w1, w2, r0, r1, r2)
-            c0, c1, c2 = _cross(w0, w1, w2, t0, t1, t2)
-            y0 += c0
-            y1 += c1
-            y2 += c2
-        if moving:
-            nw0 = a[k, 0, 0] * w0 + a[k, 0, 1] * w1 + a[k, 0, 2] * w2
-            nw1 = a[k, 1, 0] * w0 + a[k, 1, 1] * w1 + a[k, 1, 2] * w2
-            nw2 = a[k, 2, 0] * w0 + a[k, 2, 1] * w1 + a[k, 2, 2] * w2
-        else:
-            nw0 = nw1 = nw2 = 0.0
+        t0, t1, t2 = _cross(w0, w1, w2, r0, r1, r2)
+        c0, c1, c2 = _cross(w0, w1, w2, t0, t1, t2)
+        y0 += c0
+        y1 += c1
+        y2 += c2
+        nw0 = a[k, 0, 0] * w0 + a[k, 0, 1] * w1 + a[k, 0, 2] * w2
+        nw1 = a[k, 1, 0] * w0 + a[k, 1, 1] * w1 + a[k, 1, 2] * w2
+        nw2 = a[k, 2, 0] * w0 + a[k, 2, 1] * w1 + a[k, 2, 2] * w2
         ne0 = a[k, 0, 0] * e0 + a[k, 0, 1] * e1 + a[k, 0, 2] * e2
         ne1 = a[k, 1, 0] * e0 + a[k, 1, 1] * e1 + a[k, 1, 2] * e2
         ne2 = a[k, 2, 0] * e0 + a[k, 2, 1] * e1 + a[k, 2, 2] * e2
@@ -126,16 +117,14 @@ def rnea(revolute, mass, com, inertia, a, r, g, dq, ddq, out, work, moving=True,
         if revolute[k]:
             # epsilon += omega x (dq u3) = dq (omega_y, -omega_x, 0)
             ne2 += ddq[k]
-            if moving:
-                ne0 += dq[k] * nw1
-                ne1 -= dq[k] * nw0
-                nw2 += dq[k]
+            ne0 += dq[k] * nw1
+            ne1 -= dq[k] * nw0
+            nw2 += dq[k]
         else:
             # gamma += ddq u3 + 2 omega x (dq u3)
             ny2 += ddq[k]
-            if moving:
-                ny0 += 2.0 * dq[k] * nw1
-                ny1 -= 2.0 * dq[k] * nw0
+            ny0 += 2.0 * dq[k] * nw1
+            ny1 -= 2.0 * dq[k] * nw0
         w0, w1, w2 = nw0, nw1, nw2
         e0, e1, e2 = ne0, ne1, ne2
         y0, y1, y2 = ny0, ny1, ny2
@@ -146,12 +135,11 @@ def rnea(revolute, mass, com, inertia, a, r, g, dq, ddq, out, work, moving=True,
         work[k, 0] = m * (y0 + d0)
         work[k, 1] = m * (y1 + d1)
         work[k, 2] = m * (y2 + d2)
-        if moving:
-            t0, t1, t2 = _cross(w0, w1, w2, cx, cy, cz)
-            c0, c1, c2 = _cross(w0, w1, w2, t0, t1, t2)
-            work[k, 0] += m * c0
-            work[k, 1] += m * c1
-            work[k, 2] += m * c2
+        t0, t1, t2 = _cross(w0, w1, w2, cx, cy, cz)
+        c0, c1, c2 = _cross(w0, w1, w2, t0, t1, t2)
+        work[k, 0] += m * c0
+        work[k, 1] += m * c1
+        work[k, 2] += m * c2
         je0 = inertia[k, 0, 0] * e0 + inertia[k, 0, 1] * e1 + inertia[k, 0, 2] * e2
         je1 = inertia[k, 1, 0] * e0 + inertia[k, 1, 1] * e1 + inertia[k, 1, 2] * e2
         je2 = inertia[k, 2, 0] * e0 + inertia[k, 2, 1] * e1 + inertia[k, 2, 2] * e2
@@ -159,14 +147,13 @@ def rnea(revolute, mass, com, inertia, a, r, g, dq, ddq, out, work, moving=True,
         work[k, 3] = je0 + m * h0
         work[k, 4] = je1 + m * h1
         work[k, 5] = je2 + m * h2
-        if moving:
-            jw0 = inertia[k, 0, 0] * w0 + inertia[k, 0, 1] * w1 + inertia[k, 0, 2] * w2
-            jw1 = inertia[k, 1, 0] * w0 + inertia[k, 1, 1] * w1 + inertia[k, 1, 2] * w2
-            jw2 = inertia[k, 2, 0] * w0 + inertia[k, 2, 1] * w1 + inertia[k, 2, 2] * w2
-            g0, g1, g2 = _cross(w0, w1, w2, jw0, jw1, jw2)
-            work[k, 3] += g0
-            work[k, 4] += g1
-            work[k, 5] += g2
+        jw0 = inertia[k, 0, 0] * w0 + inertia[k, 0, 1] * w1 + inertia[k, 0, 2] * w2
+        jw1 = inertia[k, 1, 0] * w0 + inertia[k, 1, 1] * w1 + inertia[k, 1, 2] * w2
+        jw2 = inertia[k, 2, 0] * w0 + inertia[k, 2, 1] * w1 + inertia[k, 2, 2] * w2
+        g0, g1, g2 = _cross(w0, w1, w2, jw0, jw1, jw2)
+        work[k, 3] += g0
+        work[k, 4] += g1
+        work[k, 5] += g2
     f0 = f1 = f2 = 0.0
     n0 = n1 = n2 = 0.0
     for k in range(n - 1, -1, -1):
@@ -188,30 +175,106 @@ def rnea(revolute, mass, com, inertia, a, r, g, dq, ddq, out, work, moving=True,
 
 
 @jit
+def composite_mass_matrix(revolute, mass, com, inertia, a, r, M, work):
+    """Fill ``M`` (n, n) by composite bodies, with placements ``a``, ``r`` filled; ``work`` (n, 12).
+
+    Bodies k..n-1 moving rigidly with joint k form a composite of mass ``m``, first moment ``s``
+    and inertia ``J`` about O_k in frame k, built from the outermost body inwards (parallel axes:
+    ``J_k = R J_{k+1} R^T + m (|r|^2 I - r r^T) + 2 (r . sigma) I - r sigma^T - sigma r^T`` with
+    ``R = a_{k+1,k}^T``, ``r = r_{k+1,k}`` and ``sigma = R s_{k+1}``). A unit acceleration of joint
+    j from rest moves that composite alone: its wrench about O_j, ``(u3 x s, J u3)`` for a revolute
+    joint and ``(m u3, s x u3)`` for a prismatic one, carried inwards gives column j of M, the
+    same as the recursion with ``ddq = e_j``, ``dq = 0`` and no gravity."""
+    n = mass.shape[0]
+    for k in range(n - 1, -1, -1):
+        m = mass[k]
+        s0, s1, s2 = m * com[k, 0], m * com[k, 1], m * com[k, 2]
+        j00, j11, j22 = inertia[k, 0, 0], inertia[k, 1, 1], inertia[k, 2, 2]
+        j01, j02, j12 = inertia[k, 0, 1], inertia[k, 0, 2], inertia[k, 1, 2]
+        if k < n - 1:
+            mc = work[k + 1, 0]
+            c0, c1, c2 = work[k + 1, 1], work[k + 1, 2], work[k + 1, 3]
+            # R = a_{k+1,k}^T: R[i, l] = a[k + 1, l, i]
+            g0 = a[k + 1, 0, 0] * c0 + a[k + 1, 1, 0] * c1 + a[k + 1, 2, 0] * c2
+            g1 = a[k + 1, 0, 1] * c0 + a[k + 1, 1, 1] * c1 + a[k + 1, 2, 1] * c2
+            g2 = a[k + 1, 0, 2] * c0 + a[k + 1, 1, 2] * c1 + a[k + 1, 2, 2] * c2
+            r0, r1, r2 = r[k + 1, 0], r[k + 1, 1], r[k + 1, 2]
+            # B = R J_{k+1} R^T, J_{k+1} symmetric in work[k + 1, 4:10]
+            q00, q11, q22 = work[k + 1, 4], work[k + 1, 5], work[k + 1, 6]
+            q01, q02, q12 = work[k + 1, 7], work[k + 1, 8], work[k + 1, 9]
+            b00 = b11 = b22 = b01 = b02 = b12 = 0.0
+            for i in range(3):
+                # row i of R J: (R J)[i, l] = sum_p R[i, p] J[p, l]
+                ri0, ri1, ri2 = a[k + 1, 0, i], a[k + 1, 1, i], a[k + 1, 2, i]
+                t0 = ri0 * q00 + ri1 * q01 + ri2 * q02
+                t1 = ri0 * q01 + ri1 * q11 + ri2 * q12
+                t2 = ri0 * q02 + ri1 * q12 + ri2 * q22
+                for jj in range(i, 3):
+                    v = t0 * a[k + 1, 0, jj] + t1 * a[k + 1, 1, jj] + t2 * a[k + 1, 2, jj]
+                    if i == 0 and jj == 0:
+                        b00 = v
+                    elif i == 0 and jj == 1:
+                        b01 = v
+                    elif i == 0:
+                        b02 = v
+                    elif jj == 1:
+                        b11 = v
+                    elif i == 1:
+                        b12 = v
+                    else:
+                        b22 = v
+            rr = r0 * r0 + r1 * r1 + r2 * r2
+            rg = 2.0 * (r0 * g0 + r1 * g1 + r2 * g2)
+            j00 += b00 + mc * (rr - r0 * r0) + rg - 2.0 * r0 * g0
+            j11 += b11 + mc * (rr - r1 * r1) + rg - 2.0 * r1 * g1
+            j22 += b22 + mc * (rr - r2 * r2) + rg - 2.0 * r2 * g2
+            j01 += b01 - mc * r0 * r1 - (r0 * g1 + g0 * r1)
+            j02 += b02 - mc * r0 * r2 - (r0 * g2 + g0 * r2)
+            j12 += b12 - mc * r1 * r2 - (r1 * g2 + g1 * r2)
+            s0 += mc * r0 + g0
+            s1 += mc * r1 + g1
+            s2 += mc * r2 + g2
+            m += mc
+        work[k, 0] = m
+        work[k, 1], work[k, 2], work[k, 3] = s0, s1, s2
+        work[k, 4], work[k, 5], work[k, 6] = j00, j11, j22
+        work[k, 7], work[k, 8], work[k, 9] = j01, j02, j12
+    for j in range(n):
+        m = work[j, 0]
+        s0, s1, s2 = work[j, 1], work[j, 2], work[j, 3]
+        if revolute[j]:
+            f0, f1, f2 = -s1, s0, 0.0
+            n0, n1, n2 = work[j, 8], work[j, 9], work[j, 6]
+            M[j, j] = n2
+        else:
+            f0, f1, f2 = 0.0, 0.0, m
+            n0, n1, n2 = s1, -s0, 0.0
+            M[j, j] = f2
+        for i in range(j - 1, -1, -1):
+            # carry the wrench from frame i + 1 (about O_{i+1}) to frame i (about O_i)
+            tf0 = a[i + 1, 0, 0] * f0 + a[i + 1, 1, 0] * f1 + a[i + 1, 2, 0] * f2
+            tf1 = a[i + 1, 0, 1] * f0 + a[i + 1, 1, 1] * f1 + a[i + 1, 2, 1] * f2
+            tf2 = a[i + 1, 0, 2] * f0 + a[i + 1, 1, 2] * f1 + a[i + 1, 2, 2] * f2
+            tn0 = a[i + 1, 0, 0] * n0 + a[i + 1, 1, 0] * n1 + a[i + 1, 2, 0] * n2
+            tn1 = a[i + 1, 0, 1] * n0 + a[i + 1, 1, 1] * n1 + a[i + 1, 2, 1] * n2
+            tn2 = a[i + 1, 0, 2] * n0 + a[i + 1, 1, 2] * n1 + a[i + 1, 2, 2] * n2
+            m0, m1, m2 = _cross(r[i + 1, 0], r[i + 1, 1], r[i + 1, 2], tf0, tf1, tf2)
+            f0, f1, f2 = tf0, tf1, tf2
+            n0, n1, n2 = tn0 + m0, tn1 + m1, tn2 + m2
+            v = n2 if revolute[i] else f2
+            M[i, j] = v
+            M[j, i] = v
+
+
+@jit
 def mass_and_bias(revolute, rotation, offset, mass, com, inertia, gravity, q, dq, M, h, a, r, work):
     """Fill ``M`` (n, n) and ``h`` (n,) at one state; ``a`` (n, 3, 3), ``r`` (n, 3), ``work`` (n, 12)
     are scratch. Gravity is in ``h``."""
-    n = q.shape[0]
     placements(revolute, rotation, offset, q, a, r)
-    still = work[:, 6]
-    unit = work[:, 7]
-    col = work[:, 8]
-    for j in range(n):
+    composite_mass_matrix(revolute, mass, com, inertia, a, r, M, work)
+    still = work[:, 10]
+    for j in range(q.shape[0]):
         still[j] = 0.0
-        unit[j] = 0.0
-    zero = work[0, 9:12]
-    zero[0] = zero[1] = zero[2] = 0.0
-    for j in range(n):
-        unit[j] = 1.0
-        rnea(revolute, mass, com, inertia, a, r, zero, still, unit, col, work, False, j)
-        unit[j] = 0.0
-        for i in range(n):
-            M[i, j] = col[i]
-    for j in range(n):
-        for i in range(j):
-            s = 0.5 * (M[i, j] + M[j, i])
-            M[i, j] = s
-            M[j, i] = s
     rnea(revolute, mass, com, inertia, a, r, gravity, dq, still, h, work)
 
 
