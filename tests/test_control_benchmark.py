@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-
 from benchmarks import control
+
 from serialdyn.robots.ttr import ttr_robot
 
 
