@@ -28,6 +28,7 @@ from serialdyn.control import (
 )
 from serialdyn.control._kernel import Kernel, chain_arrays
 from serialdyn.control.plant import Scratch, plant_rhs
+from serialdyn.figures import legends_over_data, overlapping_texts
 from serialdyn.io import load_robot
 from serialdyn.model import Robot
 from serialdyn.robots.random import random_chain
@@ -254,7 +255,12 @@ def test_noise_is_seeded():
     assert a._repr_markdown_().startswith("# Seam tracking")
     figures = a.plot()
     assert sorted(figures) == ["deviation", "forces", "path"]
-    assert len(figures["forces"].axes) >= a.robot.n
+    for name, fig in figures.items():
+        assert overlapping_texts(fig) == [], name
+        assert legends_over_data(fig) == [], name
+        assert "robot ttr, computed-torque at 1000 Hz" in " ".join(fig.get_suptitle().split())
+    labels = [" ".join(ax.get_ylabel().split()) for ax in figures["forces"].axes]
+    assert labels == ["f10 [N]", "f21 [N]", "m32 [N m]"]
 
 
 def test_the_correction_is_rate_limited():

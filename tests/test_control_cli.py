@@ -26,9 +26,9 @@ def test_track_the_papers_weld_writes_table_summary_and_figures(tmp_path, capsys
     out = tmp_path / "track"
     assert main(["track", "ttr", "--seam", str(PAPER), "--out", str(out)]) == 0
     said = capsys.readouterr().out
-    assert "settles in" in said and "wrote 5 files" in said
-    assert sorted(p.name for p in out.iterdir()) == ["deviation.png", "forces.png", "path.png", "summary.md",
-                                                     "track.csv"]
+    assert "settles in" in said and "wrote 8 files" in said
+    assert sorted(p.name for p in out.iterdir()) == ["deviation.png", "deviation.svg", "forces.png", "forces.svg",
+                                                     "path.png", "path.svg", "summary.md", "track.csv"]
     header, data = _table(out / "track.csv")
     for name in ("t [s]", "q_ref_lambda10 [m]", "q_meas_phi32 [rad]", "q_true_lambda21 [m]", "u_cmd_m32 [N m]",
                  "u_ideal_f10 [N]", "saturated_f10 [0/1]", "deviation_normal [mm]",
