@@ -316,7 +316,8 @@ def path_plane_figure(run) -> Figure:
 
 def weld_figures(run) -> dict[str, FigureJob]:
     """The figures of a weld, to draw with :func:`serialdyn.figures.render`: ``joints``, ``forces``,
-    ``power``, ``tip_path_3d``, ``diagnostics``, and ``tip_path_plane`` for a planar seam."""
+    ``power``, ``tip_path_3d``, ``diagnostics``, ``tip_path_plane`` for a planar seam, and ``process``
+    and ``deposit_map``."""
     jobs: dict[str, FigureJob] = {
         "joints": partial(joints_figure, run),
         "forces": partial(forces_figure, run),
@@ -326,4 +327,17 @@ def weld_figures(run) -> dict[str, FigureJob]:
     }
     if plane_of_seam(run) is not None:
         jobs["tip_path_plane"] = partial(path_plane_figure, run)
+    if getattr(run, "process", None) is not None:
+        jobs["process"] = partial(process_figure, run)
+        jobs["deposit_map"] = partial(deposit_map_figure, run)
     return jobs
+
+
+def process_figure(run) -> Figure:
+    """Travel speed, heat input and deposit per length along the seam (:mod:`serialdyn.weld.process`)."""
+    return run.process.metrics.plot(run.spec.title or "process along the seam")
+
+
+def deposit_map_figure(run) -> Figure:
+    """The time density of the torch tip over the bead, as a heat map (:mod:`serialdyn.weld.process`)."""
+    return run.process.deposit.plot(f"deposit map of {run.process.bead_point}")
