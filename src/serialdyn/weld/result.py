@@ -20,6 +20,8 @@ from serialdyn.motion.seamfile import WeldSpec
 from serialdyn.motion.timelaws import Ramp, TravelLaw
 from serialdyn.motion.weaving import WeldPath
 from serialdyn.sizing import ActuatorSizing
+from serialdyn.weld.process import WeldProcess
+from serialdyn.weld.spin import SpinChoice
 
 
 def _g(x: float) -> str:
@@ -56,6 +58,12 @@ class WeldResult:
         Stroke, rate and effort of every joint against its limits.
     task, tip_jacobian : Manipulability
         Manipulability (N,) and singularities of the task Jacobian and of the tip's positional one.
+    process : WeldProcess or None
+        Travel speed, heat input and deposit per length along the seam, and the deposit map
+        (:mod:`serialdyn.weld.process`).
+    spin : SpinChoice or None
+        For a 5-axis torch (``free_rotation``), the spin about its axis chosen along the seam
+        (:mod:`serialdyn.weld.spin`); ``spec.torch.rotation`` is then that law.
     """
 
     robot: Robot
@@ -72,6 +80,8 @@ class WeldResult:
     limits: LimitReport
     task: Manipulability
     tip_jacobian: Manipulability
+    process: WeldProcess | None = None
+    spin: SpinChoice | None = None
 
     # -- display -------------------------------------------------------------------------------------
 
@@ -121,12 +131,16 @@ class WeldResult:
         diag_cols = ["t [s]", "task_manipulability", "task_sigma_ratio", "tip_manipulability", "tip_sigma_ratio"]
         diag = np.column_stack([m.t, self.task.value, self.task.singular.ratio, self.tip_jacobian.value,
                                 self.tip_jacobian.singular.ratio])
-        return {
+        out = {
             "joints.csv": csv_bytes(["t [s]", *joint_header(robot)], np.column_stack([m.t, m.q, m.dq, m.ddq])),
             "path.csv": csv_bytes(path_cols, path_data),
             "forces.csv": csv_bytes(force_cols, np.column_stack([m.t, self.forces.Q, power, power.sum(axis=1)])),
             "diagnostics.csv": csv_bytes(diag_cols, diag),
         }
+        if self.process is not None:
+            out["process.csv"] = csv_bytes(*self.process.metrics.table())
+            out["deposit_map.csv"] = csv_bytes(*self.process.deposit.table())
+        return out
 
     def files(self, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS) -> dict[str, bytes]:
         """Every output file in memory: the tables, ``summary.md`` and (with ``figures``) the figures in
@@ -223,7 +237,9 @@ class WeldResult:
             f"- Time law: {spec.law.describe()}",
             f"- Weave: {weave_text}",
             f"- Tracked point: {self.ik.point.name}; inverse kinematics: {self.ik.method}"
-            + (", orientation held" if spec.tool.orientation is not None else ""),
+            + (", orientation held" if spec.tool.orientation is not None or spec.torch is not None else ""),
+            *([f"- Torch, relative to the seam: {spec.torch.describe()}"] if spec.torch is not None else []),
+            *([f"- 5-axis task: {self.spin.describe()}"] if self.spin is not None else []),
             f"- Samples: {m.samples} over 0..{_g(float(m.t[-1]))} s ({_g(spec.sample_rate)} per second); "
             f"largest IK residual {float(self.ik.residual.max()):.3g}",
             "- Inverse dynamics: " + self.forces.method,
@@ -238,6 +254,8 @@ class WeldResult:
                          f"| {_g(sz.energy[j])} | {_g(sz.positive_energy[j])} |")
         lines += ["", "## Continuity", ""]
         lines += self._continuity_lines()
+        if self.process is not None:
+            lines += ["", self.process.summary_markdown().rstrip()]
         lines += ["", "## Joint limits", "",
                   "| joint | range | limits | peak rate | rate limit | peak force | force limit | first violation |",
                   "|---|---|---|---|---|---|---|---|"]
@@ -273,8 +291,10 @@ class WeldResult:
                   f"- `forces.csv`: actuator forces and torques ({', '.join(robot.actuator_names)}), powers Q dq and "
                   "their total",
                   "- `diagnostics.csv`: manipulability and sigma_min / sigma_max of both Jacobians",
+                  "- `process.csv`: per cell of seam, time, travel speed, heat input and deposit per length",
+                  "- `deposit_map.csv`: time density (and deposit height) over the bead, per cell along x across",
                   "- figures (PNG and SVG): `joints`, `forces`, `power`, `tip_path_3d`, `tip_path_plane` (when the "
-                  "seam is planar), `diagnostics`", ""]
+                  "seam is planar), `diagnostics`, `process`, `deposit_map`", ""]
         return "\n".join(lines)
 
     def _continuity_lines(self) -> list[str]:
