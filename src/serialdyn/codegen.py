@@ -673,12 +673,12 @@ def _fasttrig_digest() -> str:
 
 
 def _kernel(name: str, key_data: Any, arguments: Sequence[tuple[str, int | None]], outputs: int,
-            build: Callable[[], ScalarProgram], directory) -> Kernel:
+            build: Callable[[], ScalarProgram], directory, load: bool = True) -> Kernel:
     payload = json.dumps({"what": key_data, "serialdyn": __version__, "generator": GENERATOR_VERSION,
                           "fasttrig": _fasttrig_digest()}, sort_keys=True)
     key = _digest(payload)
     kernel = Kernel(name, key, tuple(arguments), outputs, cache_dir(directory), "cache", "", build)
-    return kernel.load()
+    return kernel.load() if load else kernel
 
 
 def expression_kernel(name: str, outputs: Sequence[Any], arguments: Sequence[Argument],
@@ -741,9 +741,22 @@ def inverse_dynamics_kernel(robot: Robot, directory: str | os.PathLike | None = 
     The key is computed from :func:`robot_description` alone, so a cached kernel loads without
     any symbolic work.
     """
+    return _invdyn_kernel(robot, directory, load=True)
+
+
+def _invdyn_kernel(robot: Robot, directory, load: bool) -> Kernel:
     spec = [("q", robot.n), ("dq", robot.n), ("ddq", robot.n)]
     return _kernel(f"invdyn-{_safe_name(robot.name)}", {"inverse-dynamics": robot_description(robot)}, spec,
-                   robot.n, lambda: inverse_dynamics_program(robot), directory)
+                   robot.n, lambda: inverse_dynamics_program(robot), directory, load)
+
+
+def cached_inverse_dynamics_kernel(robot: Robot, backend: str = "numba",
+                                   directory: str | os.PathLike | None = None) -> Kernel | None:
+    """The generated inverse-dynamics kernel of ``robot`` if its ``backend`` variant is in the
+    cache, else None; nothing is generated."""
+    kernel = _invdyn_kernel(robot, directory, load=False)
+    path = kernel.numba_path if backend == "numba" else kernel.numpy_path
+    return kernel if _check_file(path, kernel.key) is None else None
 
 
 def generated_inverse_dynamics(robot: Robot, motion: Motion, backend: str = "numpy",
@@ -793,7 +806,8 @@ def ttr_time_kernel(params: TTRParameters | None = None, weaving: bool = True,
 __all__ = [
     "CACHE_ENV", "DEFAULT_CHUNK", "GENERATOR_VERSION", "NUMBA_BLOCK", "NUMBA_FASTMATH", "Argument",
     "JitUnavailableError", "Kernel",
-    "OpCount", "ScalarProgram", "cache_dir", "expression_kernel", "generated_inverse_dynamics",
+    "OpCount", "ScalarProgram", "cache_dir", "cached_inverse_dynamics_kernel", "expression_kernel",
+    "generated_inverse_dynamics",
     "inverse_dynamics_kernel", "inverse_dynamics_program", "numba_source", "numpy_source", "program_op_count",
     "recursion_op_count", "robot_description", "scalar_program", "ttr_time_kernel",
 ]

@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from serialdyn.dynamics.common import JointForces, Method
+from serialdyn.dynamics.compiled import available as compiled_available
 from serialdyn.dynamics.newton_euler import newton_euler
 from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.model import Robot
@@ -25,23 +26,68 @@ def _generated(robot: Robot, motion: Motion) -> JointForces:
     return generated_inverse_dynamics(robot, motion)
 
 
+def _compiled(robot: Robot, motion: Motion) -> JointForces:
+    """Eq. (3)-(21) as one numba kernel, generic in the robot (imported on use: it needs numba)."""
+    from serialdyn.dynamics.compiled import compiled_inverse_dynamics
+
+    return compiled_inverse_dynamics(robot, motion)
+
+
 METHODS: dict[Method, Callable[[Robot, Motion], JointForces]] = {
     Method.VIRTUAL_POWERS: virtual_powers,
     Method.NEWTON_EULER: newton_euler,
     Method.LAGRANGE: _lagrange,
     Method.GENERATED: _generated,
 }
-"""Each inverse-dynamics method by name; all return the same forces to rounding error."""
+"""Each inverse-dynamics method by name; all return the same forces to rounding error. The
+compiled recursion is one of them where numba (the ``jit`` extra) is installed."""
+if compiled_available():
+    METHODS[Method.COMPILED] = _compiled
+
+AUTO = "auto"
+"""The method name that picks the fastest tier available (see :func:`auto_method`)."""
+
+AUTO_GENERATED_SAMPLES = 100_000
+"""Motions from this many samples on may use a cached generated kernel under ``"auto"``: loading it
+imports SymPy (a few tenths of a second), which shorter motions would not repay."""
+
+
+def auto_method(robot: Robot, samples: int) -> Method:
+    """The fastest inverse-dynamics tier available for ``robot`` without waiting for code
+    generation: the generated kernel's numba variant where it is already cached (and the motion
+    has at least :data:`AUTO_GENERATED_SAMPLES` samples), else the compiled recursion where numba
+    is installed, else the recorded recursion (virtual powers)."""
+    if not compiled_available():
+        return Method.VIRTUAL_POWERS
+    if samples >= AUTO_GENERATED_SAMPLES:
+        from serialdyn.codegen import cached_inverse_dynamics_kernel
+
+        if cached_inverse_dynamics_kernel(robot, "numba") is not None:
+            return Method.GENERATED
+    return Method.COMPILED
 
 
 def inverse_dynamics(robot: Robot, motion: Motion, method: Method | str = Method.VIRTUAL_POWERS) -> JointForces:
-    """Actuator forces and torques along ``motion`` by the chosen method (default: eq. 20-21)."""
+    """Actuator forces and torques along ``motion`` by the chosen method (default: eq. 20-21).
+
+    ``method="auto"`` takes the fastest available tier (:func:`auto_method`); the result's
+    ``method`` says which ran.
+    """
+    if method == AUTO:
+        key = auto_method(robot, motion.samples)
+        if key is Method.GENERATED:
+            from serialdyn.codegen import generated_inverse_dynamics
+
+            return generated_inverse_dynamics(robot, motion, backend="numba")
+        return METHODS[key](robot, motion)
     try:
         key = Method(method)
     except ValueError:
-        valid = ", ".join(m.value for m in METHODS)
+        valid = ", ".join([*(m.value for m in METHODS), AUTO])
         raise ValueError(f"unknown method {method!r}; expected one of {valid}") from None
-    return METHODS[key](robot, motion)
+    # Without numba, the compiled recursion's own call explains what is missing.
+    return METHODS.get(key, _compiled)(robot, motion)
 
 
-__all__ = ["METHODS", "JointForces", "Method", "inverse_dynamics", "newton_euler", "virtual_powers"]
+__all__ = ["AUTO", "METHODS", "JointForces", "Method", "auto_method", "inverse_dynamics", "newton_euler",
+           "virtual_powers"]

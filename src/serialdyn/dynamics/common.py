@@ -15,6 +15,7 @@ class Method(StrEnum):
     NEWTON_EULER = "newton-euler"
     LAGRANGE = "lagrange"
     GENERATED = "generated"
+    COMPILED = "compiled"
 
 
 @dataclass(frozen=True)

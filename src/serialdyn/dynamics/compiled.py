@@ -1,0 +1,136 @@
+"""Inverse dynamics by the compiled recursion: eq. (3)-(7), (11)-(14) and (20)-(21) of the seed
+paper as one numba kernel, generic in the robot.
+
+The recursion is the one of :mod:`serialdyn.dynamics.virtual_powers` (same equations, same
+order of the bodies), written once as scalar loops over samples: the robot enters as arrays of
+numbers (joint types, constant rotations and offsets, masses, first moments, inertias about the
+frame origins, gravity), so a new robot needs no symbolic work and no compilation. The kernel is
+compiled once per machine and kept in numba's cache; it runs on all CPUs (``numba.prange`` over
+blocks of samples). It needs numba, the optional ``jit`` extra.
+
+Two rewrites, exact in real arithmetic, make it cheaper than the literal recursion: the base
+moves with acceleration ``-g_0``, so that ``gamma_k0`` already includes the weight term
+``-a_k0 g_0`` of eq. (21) (as in Newton-Euler codes), and the body wrenches use the first moment
+``m_k r_k^C``. The results agree with the recursion to rounding error (tests allow 1e-12 of the
+largest force).
+"""
+
+from __future__ import annotations
+
+import weakref
+
+import numpy as np
+
+from serialdyn.dynamics.common import JointForces, Method, check_finite
+from serialdyn.model import JointType, Robot
+from serialdyn.motion.core import Motion
+from serialdyn.parallel import cpu_count
+
+
+class JitUnavailableError(ImportError):
+    """The compiled recursion was asked for but numba (the ``jit`` extra) is not installed."""
+
+
+def _kernel():
+    try:
+        from serialdyn.dynamics import _rnea_numba
+    except ImportError as exc:
+        if exc.name != "numba":
+            raise
+        raise JitUnavailableError(
+            "the compiled recursion needs numba, the optional 'jit' extra (pip install 'serialdyn[jit]'); "
+            "method 'virtual-powers' computes the same forces without it"
+        ) from exc
+    return _rnea_numba
+
+
+def available() -> bool:
+    """Whether numba is installed, so that :func:`compiled_inverse_dynamics` can run."""
+    import importlib.util
+
+    return importlib.util.find_spec("numba") is not None
+
+
+_CONSTANTS: dict[int, tuple[weakref.ref, tuple]] = {}
+
+
+def robot_arrays(robot: Robot) -> tuple[np.ndarray, ...]:
+    """The robot as the kernel takes it: ``revolute`` (n,) bool, ``rot`` (n, 3, 3), ``off``
+    (n, 3) m, ``mass`` (n,) kg, ``first`` (n, 3) kg m (m_k r_k^C), ``inertia`` (n, 3, 3) kg m²
+    about O_k, ``gravity`` (3,) m/s² in T0."""
+    entry = _CONSTANTS.get(id(robot))
+    if entry is not None and entry[0]() is robot:
+        return entry[1]
+    bodies = robot.bodies
+    arrays = (
+        np.array([b.joint is JointType.REVOLUTE for b in bodies], dtype=np.bool_),
+        np.ascontiguousarray([b.rotation for b in bodies], dtype=float).reshape(robot.n, 3, 3),
+        np.ascontiguousarray([b.offset for b in bodies], dtype=float).reshape(robot.n, 3),
+        np.array([b.mass for b in bodies], dtype=float),
+        np.ascontiguousarray([b.mass * np.asarray(b.com) for b in bodies], dtype=float).reshape(robot.n, 3),
+        np.ascontiguousarray([b.inertia for b in bodies], dtype=float).reshape(robot.n, 3, 3),
+        np.ascontiguousarray(robot.gravity, dtype=float),
+    )
+    key = id(robot)
+    _CONSTANTS[key] = (weakref.ref(robot), arrays)
+    weakref.finalize(robot, _CONSTANTS.pop, key, None)
+    return arrays
+
+
+def compiled_forces(robot: Robot, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
+                    threads: int | None = None) -> np.ndarray:
+    """Actuator forces (N, n) of the samples ``q, dq, ddq`` (each (N, n), time first), N or N m.
+
+    ``threads`` defaults to the CPUs available to the process.
+    """
+    kernel = _kernel()
+    if threads is not None and threads < 1:
+        raise ValueError(f"threads must be a positive number, got {threads}")
+    n = robot.n
+    arrays = []
+    for name, x in (("q", q), ("dq", dq), ("ddq", ddq)):
+        x = np.ascontiguousarray(x, dtype=float)
+        if x.ndim != 2 or x.shape[1] != n:
+            raise ValueError(f"{robot.name}: {name} must have shape (N, {n}) (time first), got {x.shape}")
+        # Read-only views: one compiled signature, whether or not the caller's arrays are writeable.
+        x = x.view()
+        x.flags.writeable = False
+        arrays.append(x)
+    if not arrays[0].shape == arrays[1].shape == arrays[2].shape:
+        raise ValueError(f"{robot.name}: q, dq and ddq must have the same shape, got "
+                         f"{arrays[0].shape}, {arrays[1].shape} and {arrays[2].shape}")
+    out = np.empty(arrays[0].shape)
+    if out.size:
+        kernel.forces(*arrays, *robot_arrays(robot), out, cpu_count() if threads is None else threads)
+    return out
+
+
+def compiled_inverse_dynamics(robot: Robot, motion: Motion, threads: int | None = None) -> JointForces:
+    """Actuator forces and torques along ``motion`` by the compiled recursion (eq. 3-21).
+
+    Parameters
+    ----------
+    robot : Robot
+    motion : Motion
+        With ``motion.n == robot.n``.
+    threads : int, optional
+        Threads that share the samples (default: the CPUs available to the process); the result
+        does not depend on it.
+
+    Returns
+    -------
+    JointForces
+        ``Q`` of shape (N, n), in N or N m; ``method`` is ``"compiled"``.
+
+    Raises
+    ------
+    JitUnavailableError
+        Without numba (the ``jit`` extra).
+    """
+    motion.require_joints(robot)
+    out = compiled_forces(robot, motion.q, motion.dq, motion.ddq, threads)
+    check_finite(out, robot.joint_names, motion.t, f"{robot.name}: compiled force")
+    return JointForces(motion.t, out, Method.COMPILED.value, robot.joint_names)
+
+
+__all__ = ["JitUnavailableError", "available", "compiled_forces", "compiled_inverse_dynamics", "robot_arrays"]
