@@ -27,6 +27,9 @@ TTR robot the raised moments belong to axes the bodies never turn about (bodies 
 translate, the arm turns about its z axis only), so they cannot change its forces."""
 
 UR5_URDF = "ur_description/urdf/ur5_robot.urdf"
+PANDA_URDF = "panda_description/urdf/panda.urdf"
+PANDA_LOCKED = ("panda_finger_joint1", "panda_finger_joint2")
+"""The fingers: a mimic pair that serialdyn (like the arm's dynamics) holds at 0."""
 
 
 def example_robot_data(relative: str) -> Path:
@@ -73,6 +76,11 @@ def random_chain(rng: np.random.Generator, n: int) -> Robot:
 def ur5() -> Robot:
     """UR5 from example-robot-data, read by ``serialdyn.io.load_robot``."""
     return load_robot(example_robot_data(UR5_URDF))
+
+
+def panda() -> Robot:
+    """Panda from example-robot-data with its fingers locked at 0, read by ``serialdyn.io.load_robot``."""
+    return load_robot(example_robot_data(PANDA_URDF), lock=dict.fromkeys(PANDA_LOCKED, 0.0))
 
 
 # ---------------------------------------------------------------- peers' models

@@ -58,7 +58,30 @@ def _limit(t: dict) -> str:
     return f"{sign} {t['limit']:g} {t['unit']}".strip()
 
 
-def markdown(result: dict, plot_name: str | None = None) -> str:
+MOVED = 0.2
+"""A ratio to Pinocchio "moved" between two runs when it changed by more than this fraction."""
+
+
+def previous_on_other_cpu(result: dict, runs: list[dict]) -> dict | None:
+    """The latest of ``runs`` (full runs, as recorded) made on another CPU than ``result``."""
+    cpu = result["environment"]["cpu"]
+    others = [r for r in runs if r["environment"]["cpu"] != cpu]
+    return max(others, key=lambda r: r["environment"]["date"], default=None)
+
+
+def moved(result: dict, previous: dict) -> list[tuple[dict, float, float]]:
+    """``(row, previous ratio, ratio)`` for the rows whose time over Pinocchio's (2 threads) moved by
+    more than :data:`MOVED` from ``previous``'s same row (robot, method, input)."""
+    before = {(r["robot"], r["method"], r["given"]): r["ratios"].get(REFERENCE) for r in previous["rows"]}
+    out = []
+    for r in result["rows"]:
+        old, new = before.get((r["robot"], r["method"], r["given"])), r["ratios"].get(REFERENCE)
+        if old and new and abs(new / old - 1.0) > MOVED:
+            out.append((r, old, new))
+    return out
+
+
+def markdown(result: dict, plot_name: str | None = None, previous: dict | None = None) -> str:
     env, config = result["environment"], result["config"]
     versions = ", ".join(f"{k} {v}" for k, v in env["versions"].items())
     load = "{:.2f}, {:.2f}, {:.2f}".format(*env["load_average_start"])
@@ -101,11 +124,31 @@ def markdown(result: dict, plot_name: str | None = None) -> str:
     if startup:
         lines += ["**Start-up.** " + "; ".join(f"`{name}`: {s['median_s']:.2f} s" for name, s in startup.items())
                   + " (wall, median of " f"{len(next(iter(startup.values()))['runs_s'])} runs on a warm cache).", ""]
-    lines += ["**Targets** (issue 5; they apply at the full sizes, N = 1e7 for TTR and 1e6 for UR5):", "",
-              "| target | measured | required | met |", "|---|---|---|---|"]
+    pairs: dict[int, dict[str, float]] = {}
+    for p in growth["points"]:
+        if p.get("threads") == 2:
+            pairs.setdefault(p["joints"], {})[p["method"]] = p["ns"]
+    if pairs:
+        cells = "; ".join(f"{n}: " + ", ".join(f"{m} {ns:.0f} ns" for m, ns in v.items()) for n, v in pairs.items())
+        lines += [f"**Random chains on 2 threads** (joints: ns/sample): {cells}.", ""]
+    if previous is not None:
+        env_prev = previous["environment"]
+        changes = moved(result, previous)
+        lines += [f"**Against the last run on another CPU** ({env_prev['cpu']}, {env_prev['date']}; this run: "
+                  f"{env['cpu']}): the ratios to {REFERENCE} that moved by more than {MOVED:.0%}"
+                  + (":" if changes else ": none."), ""]
+        if changes:
+            lines += ["| robot | method | input | × pin ∥2 before | × pin ∥2 now |", "|---|---|---|---|---|"]
+            lines += [f"| {r['robot']} | {r['method']} | {r['given']} | {_ratio(old)} | {_ratio(new)} |"
+                      for r, old, new in changes]
+            lines.append("")
+    quick = config["name"] != "full"
+    lines += ["**Targets** (issues 5 and 13; they apply at the full sizes, N = 1e7 for TTR and 1e6 for UR5 and "
+              "Panda" + ("; this quick run checks only the rows marked checked" if quick else "") + "):", "",
+              "| target | measured | required | met | checked |", "|---|---|---|---|---|"]
     for t in result["targets"]:
         met = "—" if t["met"] is None else ("yes" if t["met"] else "**no**")
-        lines.append(f"| {t['target']} | {_value(t)} | {_limit(t)} | {met} |")
+        lines.append(f"| {t['target']} | {_value(t)} | {_limit(t)} | {met} | {'yes' if t['checked'] else 'no'} |")
     lines.append("")
     return "\n".join(lines)
 
@@ -119,7 +162,7 @@ def growth_figure(result: dict):
     fig.subplots_adjust(left=0.12, right=0.88, bottom=0.12, top=0.9)
     ax = fig.add_subplot()
     for method, fit in growth["fits"].items():
-        pts = [p for p in growth["points"] if p["method"] == method]
+        pts = [p for p in growth["points"] if p["method"] == method and p.get("threads", 1) == 1]
         n = np.array([p["joints"] for p in pts])
         line, = ax.plot(n, [p["ns"] for p in pts], "o-", label=method)
         ax.plot(n, fit["ns_per_joint"] * n + fit["ns_intercept"], ":", color=line.get_color(), linewidth=1)

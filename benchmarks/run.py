@@ -31,14 +31,19 @@ def readme_with(report_text: str, readme: str) -> str:
     return f"{head}{BEGIN}\n{report_text.strip()}\n{END}{tail}"
 
 
-def files(result: dict) -> dict[str, bytes]:
+def recorded_runs(folder: Path = RESULTS) -> list[dict]:
+    """The full runs recorded in ``folder`` (``bench-<date>.json``)."""
+    return [json.loads(p.read_text()) for p in sorted(folder.glob("bench-*.json"))]
+
+
+def files(result: dict, previous: dict | None = None) -> dict[str, bytes]:
     """The result's files by name."""
     from serialdyn.plots import figure_bytes
 
     quick = result["config"]["name"] != "full"
     stem, plot = ("quick", "cost_growth_quick.png") if quick else ("latest", "cost_growth.png")
     data = json.dumps(result, indent=1).encode()
-    out = {f"{stem}.json": data, f"{stem}.md": report.markdown(result, f"benchmarks/results/{plot}").encode(),
+    out = {f"{stem}.json": data, f"{stem}.md": report.markdown(result, f"benchmarks/results/{plot}", previous).encode(),
            plot: figure_bytes(report.growth_figure(result), "png")}
     if not quick:
         stamp = result["environment"]["date"].replace(":", "").replace("-", "")[:15]
@@ -58,13 +63,18 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[{time.perf_counter() - start:6.1f} s] {stage}", file=sys.stderr, flush=True)
 
     result = suite.run(config, progress)
-    written = write_folder(args.out, files(result))
+    previous = report.previous_on_other_cpu(result, recorded_runs(args.out)) if not args.quick else None
+    written = write_folder(args.out, files(result, previous))
     if not args.quick and args.out.resolve() == RESULTS:
-        text = readme_with(report.markdown(result, "benchmarks/results/cost_growth.png"), README.read_text())
+        text = readme_with(report.markdown(result, "benchmarks/results/cost_growth.png", previous),
+                           README.read_text())
         written += write_folder(README.parent, {README.name: text.encode()})
     print(report.markdown(result))
     print(f"wrote {', '.join(p.name for p in written)} to {args.out} in {time.perf_counter() - start:.0f} s")
-    return 0
+    failed = suite.failures(result)
+    for t in failed:
+        print(f"target not met: {t['target']}", file=sys.stderr)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -6,6 +6,7 @@ Cases (sizes of the full run; ``QUICK`` scales them down):
   the time samples through motion, kinematics and forces; every inverse-dynamics method and every
   peer also runs on the precomputed joint motion (q, dq, ddq).
 - ``ur5``: UR5 from example-robot-data, N = 1e6 samples of a smooth random joint motion.
+- ``panda``: Panda from example-robot-data (fingers locked), the same kind of motion.
 - memory: the TTR case in chunks in a process of its own (peak resident set, digest of the
   forces against an unchunked run).
 - growth: random chains of 1 to 12 joints, one thread.
@@ -38,6 +39,7 @@ import serialdyn
 from benchmarks import models, peers
 from benchmarks.pipelines import STREAM_CHUNK, digest, stream, whole
 from serialdyn.dynamics import METHODS, Method, virtual_powers
+from serialdyn.dynamics.compiled import compiled_forces, compiled_inverse_dynamics
 from serialdyn.dynamics.virtual_powers import recorded_operations
 from serialdyn.motion import Motion
 from serialdyn.parallel import cpu_count
@@ -88,11 +90,18 @@ TARGETS = {
     "startup_s": 1.0,
     "growth_r2": 0.98,
     "rel_diff": 1e-10,
+    "compiled_vs_pin2": 2.0,
 }
-"""The figures of issue 5, at the full sizes (N = 1e7 for TTR, 1e6 for UR5, two cores). Linear
-growth of the recursion's cost is read as a straight-line fit with R^2 >= ``growth_r2``."""
+"""The figures of issues 5 and 13, at the full sizes (N = 1e7 for TTR, 1e6 for UR5 and Panda, two
+cores). Linear growth of a cost is read as a straight-line fit with R^2 >= ``growth_r2``."""
+
+QUICK_TARGETS = frozenset({"rel_diff", "identical", "memory_bytes", "operations_r2"})
+"""The targets that ``--quick`` checks: those its small sizes measure as well as the full run
+(agreement with Pinocchio, bit-for-bit chunking, memory, operation counts). Timings and ratios at
+small N are dominated by per-call overheads and by other work on a shared machine."""
 
 RECURSION = str(Method.VIRTUAL_POWERS)
+COMPILED = str(Method.COMPILED)
 GENERATED = str(getattr(Method, "GENERATED", "generated"))
 REFERENCE = peers.pin_parallel_name(2)
 """The Pinocchio result every row is compared with (same samples)."""
@@ -221,15 +230,29 @@ def method_label(method: Method) -> str:
     return f"{GENERATED} (numpy)" if str(method) == GENERATED else str(method)
 
 
+def _lagrange_max_joints() -> int:
+    from serialdyn.dynamics.lagrange import MAX_JOINTS
+
+    return MAX_JOINTS
+
+
 def method_jobs(robot, motion: Motion, threads: int) -> list[Job]:
-    """Every registered inverse-dynamics method on the precomputed motion."""
+    """Every registered inverse-dynamics method on the precomputed motion (Lagrange's up to the
+    joints it is derived for)."""
     first = _motion_slicer(motion)
     jobs = []
     for method, function in METHODS.items():
+        if method is Method.LAGRANGE and robot.n > _lagrange_max_joints():
+            continue
         if function is virtual_powers:
             def run(k, first=first):
                 return virtual_powers(robot, first(k), threads=threads).Q
             jobs.append(Job(str(method), True, "q, dq, ddq", threads, run, prepare=first))
+        elif str(method) == COMPILED:
+            def run(k, first=first):
+                return compiled_inverse_dynamics(robot, first(k), threads=threads).Q
+            jobs.append(Job(COMPILED, True, "q, dq, ddq", threads, run, prepare=first,
+                            note="one numba kernel for every robot, parallel over samples"))
         else:
             def run(k, first=first, function=function):
                 return function(robot, first(k)).Q
@@ -323,6 +346,19 @@ def ur5_case(config: Config) -> list[Row]:
     return run_case("ur5", "ur5", motion.samples, jobs + peer, peer[0], config)
 
 
+def panda_case(config: Config) -> list[Row]:
+    import pinocchio as pin
+
+    robot = models.panda()
+    motion = models.sine_motion(np.random.default_rng(config.seed + 1), robot.n, config.ur5_samples)
+    full = pin.buildModelFromUrdf(str(models.example_robot_data(models.PANDA_URDF)))
+    locked = [full.getJointId(name) for name in models.PANDA_LOCKED]
+    pin_model = pin.buildReducedModel(full, locked, pin.neutral(full))
+    peer = peer_jobs(pin_model, robot, motion)
+    jobs = method_jobs(robot, motion, config.threads) + generated_jobs(robot, motion, config.numba)
+    return run_case("panda", "panda", motion.samples, jobs + peer, peer[0], config)
+
+
 def _subprocess_env() -> dict[str, str]:
     """Environment for child processes that import this same serialdyn and these benchmarks."""
     paths = [str(Path(serialdyn.__file__).resolve().parents[1]), str(REPO)]
@@ -381,27 +417,42 @@ def _growth_points(robot, motion: Motion, codegen, config: Config) -> list[dict]
         if _numba_threads(config.numba) is not None:
             jobs.append(Job(f"{GENERATED} (numba)", True, "q, dq, ddq", 1,
                             lambda k: kernel(q, dq, ddq, backend="numba")))
-    pin = peers.pinocchio_parallel(models.pinocchio_model(robot), 1)
+    if Method.COMPILED in METHODS:
+        jobs.append(Job(COMPILED, True, "q, dq, ddq", 1, lambda k: compiled_forces(robot, q, dq, ddq, threads=1)))
+    pin_model = models.pinocchio_model(robot)
+    pin = peers.pinocchio_parallel(pin_model, 1)
     jobs.append(Job(pin.name, False, "q, dq, ddq", 1, lambda k: pin.forces(q, dq, ddq)))
     reference = jobs[-1].run(motion.samples)
+    # Two threads: the compiled recursion beside rneaInParallel on 2 threads (issue 13's ratio).
+    pin2 = peers.pinocchio_parallel(pin_model, 2)
+    parallel = [Job(pin2.name, False, "q, dq, ddq", 2, lambda k: pin2.forces(q, dq, ddq))]
+    if Method.COMPILED in METHODS:
+        parallel.append(Job(COMPILED, True, "q, dq, ddq", 2, lambda k: compiled_forces(robot, q, dq, ddq, threads=2)))
     scale = float(np.abs(reference).max())
     points = []
+
+    def measure(job: Job) -> None:
+        job.run(motion.samples)
+        times, forces = _timed(lambda job=job: job.run(motion.samples), config.repeats)
+        ns = float(np.median(times)) / motion.samples * 1e9
+        points.append({"joints": robot.n, "method": job.method, "threads": job.threads, "ns": ns,
+                       "rel_diff": float(np.abs(forces - reference).max()) / scale,
+                       "build_s": builds.get(job.method),
+                       "operations": recorded_operations(robot) if job.method == RECURSION else None})
+
     with _one_numba_thread(config.numba):
         for job in jobs:
-            job.run(motion.samples)
-            times, forces = _timed(lambda job=job: job.run(motion.samples), config.repeats)
-            ns = float(np.median(times)) / motion.samples * 1e9
-            points.append({"joints": robot.n, "method": job.method, "ns": ns,
-                           "rel_diff": float(np.abs(forces - reference).max()) / scale,
-                           "build_s": builds.get(job.method),
-                           "operations": recorded_operations(robot) if job.method == RECURSION else None})
+            measure(job)
+    for job in parallel:
+        measure(job)
     return points
 
 
 def growth_case(config: Config) -> dict:
     """ns/sample against the number of joints on one thread: our recursion and the generated
     kernel (where it exists, NumPy and numba variants) beside Pinocchio's ``rneaInParallel``.
-    ``build_s`` is the time to record the recursion or to load or generate the kernel."""
+    ``build_s`` is the time to record the recursion or to load or generate the kernel. The
+    compiled recursion and Pinocchio also run on 2 threads (points with ``threads`` 2, not fitted)."""
     rng = np.random.default_rng(config.seed)
     codegen = _codegen()
     points = []
@@ -409,10 +460,11 @@ def growth_case(config: Config) -> dict:
         robot = models.random_chain(rng, n)
         points += _growth_points(robot, models.sine_motion(rng, n, config.growth_samples), codegen, config)
     fits = {}
-    for method in dict.fromkeys(p["method"] for p in points):
-        mine = [p for p in points if p["method"] == method]
+    single = [p for p in points if p.get("threads", 1) == 1]
+    for method in dict.fromkeys(p["method"] for p in single):
+        mine = [p for p in single if p["method"] == method]
         fits[method] = _line([p["joints"] for p in mine], [p["ns"] for p in mine], "ns")
-    recursion = [p for p in points if p["method"] == RECURSION]
+    recursion = [p for p in single if p["method"] == RECURSION]
     operations = _line([p["joints"] for p in recursion], [p["operations"] for p in recursion], "operations")
     return {"samples": config.growth_samples, "threads": 1, "points": points, "fits": fits,
             "operations_fit": operations}
@@ -484,13 +536,17 @@ def environment(config: Config) -> dict:
 
 
 def targets(result: dict, config: Config) -> list[dict]:
-    """Issue 5's targets against this run's figures (met is None where the figure is missing)."""
+    """The targets of issues 5 and 13 against this run's figures (met is None where the figure is
+    missing). ``checked`` says whether the run enforces it: every target in a full run, those of
+    :data:`QUICK_TARGETS` in a quick one."""
     rows = [Row(**r) for r in result["rows"]]
     out = []
+    quick = config.name != "full"
 
-    def check(name: str, value: float | None, limit: float, better: str, unit: str) -> None:
+    def check(name: str, value: float | None, limit: float, better: str, unit: str, key: str = "") -> None:
         met = None if value is None else (value <= limit if better == "below" else value >= limit)
-        out.append({"target": name, "value": value, "limit": limit, "better": better, "unit": unit, "met": met})
+        out.append({"target": name, "value": value, "limit": limit, "better": better, "unit": unit, "met": met,
+                    "checked": not quick or key in QUICK_TARGETS})
 
     def best(case: str, method: str, given: str) -> Row | None:
         """The fastest row of the case whose method starts with ``method``."""
@@ -519,9 +575,9 @@ def targets(result: dict, config: Config) -> list[dict]:
           TARGETS["ur5_generated_vs_pin2"], "above", "x")
     memory = result["memory"]
     check(f"TTR in chunks, N = {sci(config.memory_samples)}: peak resident set", memory["peak_rss_bytes"] / GIB,
-          TARGETS["memory_bytes"] / GIB, "below", "GiB")
+          TARGETS["memory_bytes"] / GIB, "below", "GiB", "memory_bytes")
     check("TTR in chunks: forces identical to the unchunked run", float(memory["identical"]), 1.0, "above",
-          "bit for bit")
+          "bit for bit", "identical")
     startup = result["startup"].get("serialdyn ttr")
     check("serialdyn ttr start-up (wall, with Python)", None if startup is None else startup["median_s"],
           TARGETS["startup_s"], "below", "s")
@@ -529,12 +585,32 @@ def targets(result: dict, config: Config) -> list[dict]:
     check("recursion time linear in the joints (straight-line fit)", None if fit is None else fit["r2"],
           TARGETS["growth_r2"], "above", "R²")
     check("recursion operations linear in the joints (straight-line fit)", result["growth"]["operations_fit"]["r2"],
-          TARGETS["growth_r2"], "above", "R²")
+          TARGETS["growth_r2"], "above", "R²", "operations_r2")
     worst = max(r.rel_diff for r in rows)
     growth = max([p["rel_diff"] for p in result["growth"]["points"]], default=0.0)
     check("every row against Pinocchio (max relative difference)", max(worst, growth), TARGETS["rel_diff"],
-          "below", "")
+          "below", "", "rel_diff")
+    for case, label in (("ur5", "UR5"), ("panda", "Panda")):
+        check(f"{label}, compiled recursion vs rneaInParallel (2 threads)", ratio(case, COMPILED),
+              TARGETS["compiled_vs_pin2"], "above", "x")
+    pairs = {}
+    for p in result["growth"]["points"]:
+        if p.get("threads") == 2:
+            pairs.setdefault(p["joints"], {})[p["method"]] = p["ns"]
+    ratios = [v[REFERENCE] / v[COMPILED] for v in pairs.values() if COMPILED in v and REFERENCE in v]
+    joints = sorted(pairs)
+    check(f"random chains of {joints[0]}-{joints[-1]} joints, compiled recursion vs rneaInParallel (2 threads), "
+          "the smallest" if joints else "random chains, compiled recursion vs rneaInParallel (2 threads)",
+          min(ratios) if ratios else None, TARGETS["compiled_vs_pin2"], "above", "x")
+    fit = result["growth"]["fits"].get(COMPILED)
+    check("compiled recursion time linear in the joints (straight-line fit)", None if fit is None else fit["r2"],
+          TARGETS["growth_r2"], "above", "R²")
     return out
+
+
+def failures(result: dict) -> list[dict]:
+    """The targets that the run checks and that are not met (or were not measured)."""
+    return [t for t in result["targets"] if t["checked"] and t["met"] is not True]
 
 
 def run(config: Config, progress: Callable[[str], None] = lambda _: None) -> dict:
@@ -543,8 +619,10 @@ def run(config: Config, progress: Callable[[str], None] = lambda _: None) -> dic
     progress("ttr")
     rows = ttr_case(config)
     progress("ur5")
-    ur5_rows = ur5_case(config)
-    result["rows"] = [dataclasses.asdict(r) for r in rows + ur5_rows]
+    rows += ur5_case(config)
+    progress("panda")
+    rows += panda_case(config)
+    result["rows"] = [dataclasses.asdict(r) for r in rows]
     progress("memory")
     result["memory"] = memory_case(config)
     progress("growth")

@@ -58,7 +58,7 @@ def test_chunked_run_reproduces_the_unchunked_one(result):
 
 def test_report_and_files(result, tmp_path):
     text = report.markdown(result)
-    table = [line for line in text.splitlines() if line.startswith("| ttr ") or line.startswith("| ur5 ")]
+    table = [line for line in text.splitlines() if line.startswith(("| ttr ", "| ur5 ", "| panda "))]
     assert len(table) == len(result["rows"])
     header = report.table(result["rows"])[0]
     assert all(line.count("|") == header.count("|") for line in table)
@@ -68,6 +68,32 @@ def test_report_and_files(result, tmp_path):
     assert set(files) == {"quick.json", "quick.md", "cost_growth_quick.png"}
     assert files["cost_growth_quick.png"].startswith(b"\x89PNG")
     assert json.loads(files["quick.json"])["rows"] == result["rows"]
+
+
+def test_quick_run_checks_only_the_stable_targets_and_fails_on_a_miss(result):
+    checked = {t["target"] for t in result["targets"] if t["checked"]}
+    assert any("Pinocchio" in t for t in checked) and any("identical" in t for t in checked)
+    assert not any("ns/sample" in t["unit"] or t["unit"] == "x" for t in result["targets"] if t["checked"])
+    assert any(t["unit"] == "x" and "compiled" in t["target"] for t in result["targets"])
+    assert suite.failures(result) == [t for t in result["targets"] if t["checked"] and t["met"] is not True]
+    broken = json.loads(json.dumps(result))
+    broken["rows"][0]["rel_diff"] = 1e-6
+    broken["targets"] = suite.targets(broken, TINY)
+    assert [t["target"] for t in suite.failures(broken)] == ["every row against Pinocchio (max relative difference)"]
+    full = suite.targets(result, dataclasses.replace(TINY, name="full"))
+    assert all(t["checked"] for t in full)
+
+
+def test_report_shows_ratios_that_moved_on_another_cpu(result):
+    previous = json.loads(json.dumps(result))
+    previous["environment"]["cpu"] = "Another CPU"
+    row = previous["rows"][0]
+    row["ratios"][suite.REFERENCE] *= 3
+    assert report.previous_on_other_cpu(result, [previous, result]) is previous
+    assert report.previous_on_other_cpu(result, [result]) is None
+    (moved_row, before, now), = report.moved(result, previous)
+    assert moved_row["method"] == row["method"] and before == 3 * now
+    assert "Another CPU" in report.markdown(result, previous=previous)
 
 
 def test_motion_from_t_is_the_library_motion():
