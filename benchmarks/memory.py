@@ -1,6 +1,7 @@
 """Peak memory of the chunked TTR case, measured in a process of its own.
 
-``python -m benchmarks.memory SAMPLES CHUNK THREADS`` prints one JSON object: the peak resident
+``python -m benchmarks.memory SAMPLES CHUNK THREADS`` runs the library's stream with the method
+that ``"auto"`` takes, and prints one JSON object: the peak resident
 set of the process (``VmHWM``), its resident set before the computation, the wall time and the
 SHA-256 digest of the forces, so that the caller can compare them with an unchunked run.
 """
@@ -14,6 +15,7 @@ import time
 
 from benchmarks.models import ttr_step
 from benchmarks.pipelines import digest, stream
+from serialdyn.dynamics import recursion_tier
 from serialdyn.robots.ttr import TTRParameters, ttr_robot
 
 
@@ -40,7 +42,7 @@ def main(argv: list[str]) -> int:
     robot = ttr_robot(params)
     before = _status_bytes("VmRSS") or peak_rss()
     start = time.perf_counter()
-    forces = stream(params, robot, samples, ttr_step(params, samples), chunk, threads)
+    forces = stream(params, robot, samples, ttr_step(params, samples), chunk, threads, recursion_tier(robot))
     seconds = time.perf_counter() - start
     print(json.dumps({"samples": samples, "chunk": chunk, "threads": threads, "peak_rss_bytes": peak_rss(),
                       "rss_before_bytes": before, "seconds": seconds, "digest": digest(forces)}))

@@ -1,39 +1,34 @@
-"""The TTR case from time samples to actuator forces, whole or in chunks.
+"""The TTR case from time samples to actuator forces, through the library's stream or whole.
 
-``stream`` never holds more than a few chunks of motion at once: time samples, joint motion,
-kinematics and forces are made chunk by chunk (chunks shared among threads) and only the forces
-(N, 3) are kept. ``whole`` makes each stage for all samples before the next. Both give the same
-forces bit for bit: every stage is element-wise in the samples.
+``stream`` is :func:`serialdyn.streaming.stream_inverse_dynamics` on the grid ``t_i = i * step``:
+time samples, joint motion, kinematics and forces chunk by chunk (chunks shared among threads),
+only the time samples and the forces held whole. ``whole`` makes each stage for all samples
+before the next. Both give the same forces bit for bit: every stage is element-wise in the samples.
 """
 
 from __future__ import annotations
 
 import hashlib
+import re
+from pathlib import Path
 
 import numpy as np
 
 from benchmarks.models import time_grid
 from serialdyn.dynamics import virtual_powers
 from serialdyn.model import Robot
-from serialdyn.parallel import run_chunks
 from serialdyn.robots.ttr import TTRParameters, ttr_motion_at
+from serialdyn.streaming import STREAM_CHUNK, stream_inverse_dynamics
 
-STREAM_CHUNK = 16384
-"""Samples of time per chunk of the stream; each is evaluated in ``virtual_powers``'s own chunks."""
+README = Path(__file__).resolve().parents[1] / "README.md"
 
 
 def stream(params: TTRParameters, robot: Robot, samples: int, step: float, chunk: int = STREAM_CHUNK,
-           threads: int = 1) -> np.ndarray:
+           threads: int | None = None, method: str = "virtual-powers") -> np.ndarray:
     """Forces (N, 3) at ``t_i = i * step`` for ``i < samples``, chunk by chunk."""
-    out = np.empty((samples, robot.n))
-
-    def work(start: int) -> None:
-        stop = min(start + chunk, samples)
-        motion = ttr_motion_at(params, time_grid(start, stop, step))
-        out[start:stop] = virtual_powers(robot, motion, threads=1).Q
-
-    run_chunks(work, range(0, samples, chunk), threads)
-    return out
+    forces = stream_inverse_dynamics(robot, lambda t: ttr_motion_at(params, t), time_grid(0, samples, step),
+                                     method, chunk=chunk, threads=threads)
+    return forces.Q
 
 
 def whole(params: TTRParameters, robot: Robot, samples: int, step: float) -> np.ndarray:
@@ -45,3 +40,22 @@ def whole(params: TTRParameters, robot: Robot, samples: int, step: float) -> np.
 def digest(forces: np.ndarray) -> str:
     """SHA-256 of the forces' bytes: equal digests mean equal results bit for bit."""
     return hashlib.sha256(np.ascontiguousarray(forces).tobytes()).hexdigest()
+
+
+SNIPPET_SAMPLES = "10_000_000"
+"""The sample count written in the README's long-motion snippet, replaced by the case's N."""
+
+
+def readme_snippet(samples: int) -> str:
+    """The README's "Long motions" Python block with ``samples`` samples instead of its own."""
+    match = re.search(r"### Long motions.*?```python\n(.*?)```", README.read_text(), re.S)
+    if match is None or SNIPPET_SAMPLES not in match.group(1):
+        raise ValueError(f"{README}: no 'Long motions' Python block with {SNIPPET_SAMPLES} samples")
+    return match.group(1).replace(SNIPPET_SAMPLES, str(samples))
+
+
+def run_snippet(code: str) -> np.ndarray:
+    """Run the snippet; its ``forces.Q``."""
+    scope: dict = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    return scope["forces"].Q

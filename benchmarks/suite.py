@@ -37,7 +37,7 @@ import numpy as np
 
 import serialdyn
 from benchmarks import models, peers
-from benchmarks.pipelines import STREAM_CHUNK, digest, stream, whole
+from benchmarks.pipelines import STREAM_CHUNK, digest, readme_snippet, run_snippet, stream, whole
 from serialdyn.dynamics import METHODS, Method, virtual_powers
 from serialdyn.dynamics.compiled import compiled_forces, compiled_inverse_dynamics
 from serialdyn.dynamics.virtual_powers import recorded_operations
@@ -330,7 +330,14 @@ def ttr_case(config: Config) -> list[Row]:
     peer = peer_jobs(models.pinocchio_model(robot), robot, motion)
     jobs = [Job(f"{RECURSION}, from t", True, "t", config.threads,
                 lambda k: stream(params, robot, k, step, threads=config.threads),
-                note="motion, kinematics and forces in chunks")]
+                note="serialdyn.streaming: motion, kinematics and forces in chunks")]
+    if Method.COMPILED in METHODS:
+        jobs.append(Job(f"{COMPILED}, from t", True, "t", config.threads,
+                        lambda k: stream(params, robot, k, step, threads=config.threads, method=COMPILED),
+                        note="serialdyn.streaming: motion in chunks, forces by the compiled recursion"))
+    jobs.append(Job("README snippet (long motions), from t", True, "t", config.threads,
+                    lambda k: run_snippet(readme_snippet(k)),
+                    note="the README's code as written, with N samples; t by np.linspace"))
     jobs += generated_from_t_jobs(params, motion.t, config.numba)
     jobs += method_jobs(robot, motion, config.threads) + generated_jobs(robot, motion, config.numba)
     return run_case("ttr", "ttr", samples, jobs + peer, peer[0], config)

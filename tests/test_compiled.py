@@ -105,6 +105,8 @@ def test_registered_and_auto():
     assert inverse_dynamics(robot, motion, "compiled").method == "compiled"
     auto = inverse_dynamics(robot, motion, AUTO)
     assert auto.method == auto_method(robot, motion.samples).value == "compiled"
+    params = TTRParameters()
+    assert inverse_dynamics(ttr_robot(params), ttr_motion(params), AUTO).method == "virtual-powers"
     assert_rel_close(auto.Q, virtual_powers(robot, motion).Q, RTOL_ROUNDING, "auto")
     with pytest.raises(ValueError, match="auto"):
         inverse_dynamics(robot, motion, "fastest")

@@ -52,19 +52,35 @@ AUTO_GENERATED_SAMPLES = 100_000
 imports SymPy (a few tenths of a second), which shorter motions would not repay."""
 
 
+AUTO_SPARSE_OPERATIONS = 30
+"""Recorded array operations per joint below which the recorded recursion beats the compiled one:
+the compiled kernel does the full 3x3 algebra of every body (about 33 ns per joint and sample on
+one core), the recorded one skips the exact zeros and ones of the robot's constants (the TTR
+robot keeps 31 operations for 3 joints and runs in about half the compiled kernel's time; UR5
+keeps 481 for 6)."""
+
+
+def recursion_tier(robot: Robot) -> Method:
+    """The faster of the two recursions for ``robot`` where numba is installed (compiled, or
+    recorded for robots as sparse as :data:`AUTO_SPARSE_OPERATIONS` says), else the recorded one."""
+    if not compiled_available():
+        return Method.VIRTUAL_POWERS
+    from serialdyn.dynamics.virtual_powers import recorded_operations
+
+    sparse = recorded_operations(robot) < AUTO_SPARSE_OPERATIONS * robot.n
+    return Method.VIRTUAL_POWERS if sparse else Method.COMPILED
+
+
 def auto_method(robot: Robot, samples: int) -> Method:
     """The fastest inverse-dynamics tier available for ``robot`` without waiting for code
     generation: the generated kernel's numba variant where it is already cached (and the motion
-    has at least :data:`AUTO_GENERATED_SAMPLES` samples), else the compiled recursion where numba
-    is installed, else the recorded recursion (virtual powers)."""
-    if not compiled_available():
-        return Method.VIRTUAL_POWERS
-    if samples >= AUTO_GENERATED_SAMPLES:
+    has at least :data:`AUTO_GENERATED_SAMPLES` samples), else :func:`recursion_tier`."""
+    if compiled_available() and samples >= AUTO_GENERATED_SAMPLES:
         from serialdyn.codegen import cached_inverse_dynamics_kernel
 
         if cached_inverse_dynamics_kernel(robot, "numba") is not None:
             return Method.GENERATED
-    return Method.COMPILED
+    return recursion_tier(robot)
 
 
 def inverse_dynamics(robot: Robot, motion: Motion, method: Method | str = Method.VIRTUAL_POWERS) -> JointForces:
@@ -90,4 +106,4 @@ def inverse_dynamics(robot: Robot, motion: Motion, method: Method | str = Method
 
 
 __all__ = ["AUTO", "METHODS", "JointForces", "Method", "auto_method", "inverse_dynamics", "newton_euler",
-           "virtual_powers"]
+           "recursion_tier", "virtual_powers"]

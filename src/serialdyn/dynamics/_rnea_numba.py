@@ -171,9 +171,23 @@ def _work(n):
             np.empty((n, 9, BLOCK)), np.empty((n, 3, BLOCK)), np.empty((9, BLOCK)), np.empty((n, 6, BLOCK)))
 
 
+@numba.njit(nogil=True, error_model="numpy", cache=True)
+def forces_serial(q, dq, ddq, revolute, rot, off, mass, first, inertia, gravity, out):
+    """:func:`forces` on the calling thread only, without the GIL: for callers that share chunks
+    among threads of their own (numba's parallel loops are not to be launched from several
+    threads at once)."""
+    samples, n = q.shape
+    work = _work(n)
+    for start in range(0, samples, BLOCK):
+        stop = min(start + BLOCK, samples)
+        _block(stop - start, q[start:stop], dq[start:stop], ddq[start:stop], revolute, rot, off, mass, first,
+               inertia, gravity, out[start:stop], work)
+
+
 @numba.njit(parallel=True, error_model="numpy", cache=True)
 def forces(q, dq, ddq, revolute, rot, off, mass, first, inertia, gravity, out, workers):
-    """Fill ``out`` (N, n) with the actuator forces of samples ``q, dq, ddq`` (N, n, C-contiguous).
+    """Fill ``out`` (N, n) with the actuator forces of samples ``q, dq, ddq`` (N, n, C-contiguous),
+    the blocks shared among ``workers`` threads.
 
     ``revolute`` (n,) bool, ``rot`` (n, 3, 3), ``off`` (n, 3), ``mass`` (n,), ``first`` (n, 3) the
     first moments m_k r_k^C, ``inertia`` (n, 3, 3) about O_k, ``gravity`` (3,) in T0.

@@ -81,7 +81,9 @@ def compiled_forces(robot: Robot, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
                     threads: int | None = None) -> np.ndarray:
     """Actuator forces (N, n) of the samples ``q, dq, ddq`` (each (N, n), time first), N or N m.
 
-    ``threads`` defaults to the CPUs available to the process.
+    ``threads`` defaults to the CPUs available to the process. With one thread (or one block of
+    samples) the kernel runs on the calling thread without holding the GIL, so that threads of the
+    caller's own can share chunks of a long motion (see :mod:`serialdyn.streaming`).
     """
     kernel = _kernel()
     if threads is not None and threads < 1:
@@ -100,8 +102,11 @@ def compiled_forces(robot: Robot, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
         raise ValueError(f"{robot.name}: q, dq and ddq must have the same shape, got "
                          f"{arrays[0].shape}, {arrays[1].shape} and {arrays[2].shape}")
     out = np.empty(arrays[0].shape)
-    if out.size:
-        kernel.forces(*arrays, *robot_arrays(robot), out, cpu_count() if threads is None else threads)
+    workers = cpu_count() if threads is None else threads
+    if out.size and (workers == 1 or out.shape[0] <= kernel.BLOCK):
+        kernel.forces_serial(*arrays, *robot_arrays(robot), out)
+    elif out.size:
+        kernel.forces(*arrays, *robot_arrays(robot), out, workers)
     return out
 
 
