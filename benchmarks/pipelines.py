@@ -8,7 +8,9 @@ before the next. Both give the same forces bit for bit: every stage is element-w
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
+import io
 import re
 from pathlib import Path
 
@@ -55,7 +57,8 @@ def readme_snippet(samples: int) -> str:
 
 
 def run_snippet(code: str) -> np.ndarray:
-    """Run the snippet; its ``forces.Q``."""
+    """Run the snippet (its printing silenced); its ``forces.Q``."""
     scope: dict = {}
-    exec(compile(code, "README.md", "exec"), scope)
+    with contextlib.redirect_stdout(io.StringIO()):
+        exec(compile(code, "README.md", "exec"), scope)
     return scope["forces"].Q

@@ -1,0 +1,177 @@
+"""Tables of samples written fast and in chunks: CSV, Parquet or NumPy's npz.
+
+A table is a sequence of named columns, each an array (N,) with time first. The writers take
+the columns as they are (no (N, columns) copy is made) and write them ``chunk`` rows at a time,
+so a table of 5e6 rows and 26 columns is written with a few MB beside its columns:
+
+- ``csv``: a header row of the column names, then one row per sample, each value as the shortest
+  decimal that reads back to the same double (pyarrow's CSV writer; about 3 times faster than
+  ``np.savetxt`` with ``%.17g``). The chunks are formatted on all CPUs and written in order.
+  ``-0.0`` is written as ``0``.
+- ``parquet``: one row group per chunk (pyarrow), column units in the field metadata; what
+  pandas (``pd.read_parquet``) and polars (``pl.read_parquet``) load directly.
+- ``npz``: one array per column (``np.load(path)[name]``), plus ``__units__`` where units are given.
+
+Every format reads back to the same doubles bit for bit (in CSV, -0.0 as 0.0).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from serialdyn.parallel import cpu_count
+
+FORMATS = ("csv", "parquet", "npz")
+"""The table formats, also the file suffixes."""
+
+TABLE_CHUNK = 65536
+"""Rows formatted or written together."""
+
+
+class TableError(ValueError):
+    """A table whose columns do not fit together, or an unknown format."""
+
+
+def _columns(names: Sequence[str], columns: Sequence[np.ndarray], units: Sequence[str] | None) -> list[np.ndarray]:
+    if len(names) != len(columns):
+        raise TableError(f"table: {len(names)} column names for {len(columns)} columns")
+    if len(set(names)) != len(names):
+        raise TableError(f"table: column names repeat: {list(names)}")
+    if units is not None and len(units) != len(names):
+        raise TableError(f"table: {len(units)} units for {len(names)} columns")
+    arrays = [np.asarray(c, dtype=float) for c in columns]
+    rows = {a.shape for a in arrays}
+    if any(a.ndim != 1 for a in arrays) or len(rows) > 1:
+        shapes = ", ".join(f"{n} {a.shape}" for n, a in zip(names, arrays, strict=True))
+        raise TableError(f"table: every column must be an array (N,) of one length; got {shapes}")
+    return arrays
+
+
+def check_format(fmt: str) -> str:
+    """``fmt`` if it is one of :data:`FORMATS`, else a :class:`TableError` naming them."""
+    if fmt not in FORMATS:
+        raise TableError(f"unknown table format {fmt!r}; expected one of {', '.join(FORMATS)}")
+    return fmt
+
+
+def write_table(path: str | os.PathLike, names: Sequence[str], columns: Sequence[np.ndarray], fmt: str = "csv",
+                units: Sequence[str] | None = None, chunk: int = TABLE_CHUNK, threads: int | None = None) -> Path:
+    """Write the columns to ``path`` as a table.
+
+    Parameters
+    ----------
+    path : path
+        The file (its suffix is not changed).
+    names : sequence of str
+        Column names, as in the header row.
+    columns : sequence of arrays (N,)
+        The values, SI units.
+    fmt : {"csv", "parquet", "npz"}
+    units : sequence of str, optional
+        Unit of each column (Parquet field metadata, npz ``__units__``; CSV headers are ``names``).
+    chunk : int
+        Rows per chunk.
+    threads : int, optional
+        Threads that format CSV chunks (default: the CPUs available).
+
+    Returns
+    -------
+    Path
+    """
+    check_format(fmt)
+    if chunk < 1:
+        raise TableError(f"chunk must be a positive number of rows, got {chunk}")
+    arrays = _columns(names, columns, units)
+    path = Path(path)
+    if fmt == "npz":
+        payload = dict(zip(names, arrays, strict=True))
+        if units is not None:
+            payload["__units__"] = np.array(list(units))
+        with open(path, "wb") as fh:
+            np.savez(fh, **payload)
+        return path
+    import pyarrow as pa
+
+    rows = arrays[0].shape[0] if arrays else 0
+    fields = [pa.field(n, pa.float64(), metadata=None if units is None else {"unit": u})
+              for n, u in zip(names, units if units is not None else [None] * len(names), strict=True)]
+    schema = pa.schema(fields)
+
+    def batch(start: int, text: bool = False):
+        # In text, adding 0.0 turns -0.0 into 0.0, which readers of the table would take for a sign.
+        return pa.record_batch([a[start:start + chunk] + 0.0 if text else a[start:start + chunk] for a in arrays],
+                               schema=schema)
+
+    starts = range(0, rows, chunk)
+    if fmt == "parquet":
+        import pyarrow.parquet as pq
+
+        with pq.ParquetWriter(path, schema, use_dictionary=False, compression="snappy") as writer:
+            for start in starts:
+                writer.write_batch(batch(start))
+            if not rows:
+                writer.write_table(schema.empty_table())
+        return path
+    import pyarrow.csv as pcsv
+
+    header = (",".join(_csv_name(n) for n in names) + "\n").encode()
+    options = pcsv.WriteOptions(include_header=False, quoting_style="none")
+
+    def text(start: int) -> bytes:
+        sink = pa.BufferOutputStream()
+        pcsv.write_csv(pa.Table.from_batches([batch(start, text=True)]), sink, options)
+        return sink.getvalue().to_pybytes()
+
+    workers = max(1, min(cpu_count() if threads is None else threads, len(starts)))
+    with open(path, "wb") as fh:
+        fh.write(header)
+        if workers == 1:
+            for start in starts:
+                fh.write(text(start))
+        else:
+            # pyarrow formats without the GIL; map keeps the chunks in order, a few ahead at most.
+            with ThreadPoolExecutor(workers) as pool:
+                pending = []
+                for start in starts:
+                    pending.append(pool.submit(text, start))
+                    if len(pending) > 2 * workers:
+                        fh.write(pending.pop(0).result())
+                for future in pending:
+                    fh.write(future.result())
+    return path
+
+
+def _csv_name(name: str) -> str:
+    if any(c in name for c in ',"\n\r'):
+        raise TableError(f"table: column name {name!r} cannot be a CSV header cell (comma, quote or newline)")
+    return name
+
+
+def read_table(path: str | os.PathLike) -> dict[str, np.ndarray]:
+    """The columns of a table written by :func:`write_table`, by name (format from the suffix)."""
+    path = Path(path)
+    fmt = check_format(path.suffix.lstrip("."))
+    if fmt == "npz":
+        with np.load(path) as data:
+            return {k: data[k] for k in data.files if k != "__units__"}
+    if fmt == "parquet":
+        import pyarrow.parquet as pq
+
+        table = pq.read_table(path)
+    else:
+        import pyarrow as pa
+        import pyarrow.csv as pcsv
+
+        with open(path, "rb") as fh:
+            names = fh.readline().decode().strip().split(",")
+        convert = pcsv.ConvertOptions(column_types=dict.fromkeys(names, pa.float64()))
+        table = pcsv.read_csv(path, convert_options=convert)
+    return {n: table.column(n).to_numpy() for n in table.column_names}
+
+
+__all__ = ["FORMATS", "TABLE_CHUNK", "TableError", "check_format", "read_table", "write_table"]
