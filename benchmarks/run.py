@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from benchmarks import report, suite
+from benchmarks import report, single_state, suite
 from serialdyn.io.output import write_folder
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -63,6 +63,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[{time.perf_counter() - start:6.1f} s] {stage}", file=sys.stderr, flush=True)
 
     result = suite.run(config, progress)
+    result["single_state"] = single_state.run(args.quick)
     previous = report.previous_on_other_cpu(result, recorded_runs(args.out)) if not args.quick else None
     written = write_folder(args.out, files(result, previous))
     if not args.quick and args.out.resolve() == RESULTS:
@@ -70,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
                            README.read_text())
         written += write_folder(README.parent, {README.name: text.encode()})
     print(report.markdown(result))
+    print(single_state.markdown(result["single_state"]))
     print(f"wrote {', '.join(p.name for p in written)} to {args.out} in {time.perf_counter() - start:.0f} s")
     failed = suite.failures(result)
     for t in failed:
