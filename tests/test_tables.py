@@ -70,3 +70,15 @@ def test_errors(tmp_path, kwargs, message):
     args = {"names": ["t", "x"], "columns": [np.zeros(3), np.zeros(3)], "fmt": "csv", **kwargs}
     with pytest.raises(TableError, match=message):
         write_table(tmp_path / "bad.csv", args.pop("names"), args.pop("columns"), **args)
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_bytes_are_the_file(tmp_path, fmt):
+    from serialdyn.io.tables import table_bytes
+
+    names, cols = columns(300)
+    data = table_bytes(names, cols, fmt)
+    if fmt != "npz":  # a zip archive stamps its members with the time
+        assert data == write_table(tmp_path / f"f.{fmt}", names, cols, fmt).read_bytes()
+    (tmp_path / f"g.{fmt}").write_bytes(data)
+    np.testing.assert_array_equal(read_table(tmp_path / f"g.{fmt}")["q1"], cols[1])

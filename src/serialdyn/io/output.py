@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 import os
 import shutil
 import tempfile
@@ -18,13 +17,13 @@ class OutputError(OSError):
 
 def csv_bytes(columns: Sequence[str], data: np.ndarray) -> bytes:
     """A CSV table with a header row; ``data`` has shape (N, len(columns)), time first."""
+    from serialdyn.io.tables import table_bytes
+
     data = np.asarray(data, dtype=float)
     if data.ndim != 2 or data.shape[1] != len(columns):
         raise ValueError(f"table has shape {data.shape}, expected (N, {len(columns)})")
-    buf = io.StringIO()
-    # Adding 0.0 turns -0.0 into 0.0, which readers of the table would take for a sign.
-    np.savetxt(buf, data + 0.0, delimiter=",", header=",".join(columns), comments="", fmt="%.17g")
-    return buf.getvalue().encode()
+    # Shortest round-trip decimals, formatted in chunks on all CPUs (serialdyn.io.tables).
+    return table_bytes(list(columns), list(data.T), "csv")
 
 
 def check_writable(out_dir: Path) -> None:

@@ -17,10 +17,12 @@ Every format reads back to the same doubles bit for bit (in CSV, -0.0 as 0.0).
 
 from __future__ import annotations
 
+import io
 import os
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
@@ -59,6 +61,14 @@ def check_format(fmt: str) -> str:
     return fmt
 
 
+def table_bytes(names: Sequence[str], columns: Sequence[np.ndarray], fmt: str = "csv",
+                units: Sequence[str] | None = None, chunk: int = TABLE_CHUNK, threads: int | None = None) -> bytes:
+    """The table of :func:`write_table` as bytes, for an output folder written all at once."""
+    sink = io.BytesIO()
+    _write(sink, names, columns, fmt, units, chunk, threads)
+    return sink.getvalue()
+
+
 def write_table(path: str | os.PathLike, names: Sequence[str], columns: Sequence[np.ndarray], fmt: str = "csv",
                 units: Sequence[str] | None = None, chunk: int = TABLE_CHUNK, threads: int | None = None) -> Path:
     """Write the columns to ``path`` as a table.
@@ -83,18 +93,23 @@ def write_table(path: str | os.PathLike, names: Sequence[str], columns: Sequence
     -------
     Path
     """
+    path = Path(path)
+    with open(path, "wb") as fh:
+        _write(fh, names, columns, fmt, units, chunk, threads)
+    return path
+
+
+def _write(fh: BinaryIO, names, columns, fmt, units, chunk, threads) -> None:
     check_format(fmt)
     if chunk < 1:
         raise TableError(f"chunk must be a positive number of rows, got {chunk}")
     arrays = _columns(names, columns, units)
-    path = Path(path)
     if fmt == "npz":
         payload = dict(zip(names, arrays, strict=True))
         if units is not None:
             payload["__units__"] = np.array(list(units))
-        with open(path, "wb") as fh:
-            np.savez(fh, **payload)
-        return path
+        np.savez(fh, **payload)
+        return
     import pyarrow as pa
 
     rows = arrays[0].shape[0] if arrays else 0
@@ -111,12 +126,12 @@ def write_table(path: str | os.PathLike, names: Sequence[str], columns: Sequence
     if fmt == "parquet":
         import pyarrow.parquet as pq
 
-        with pq.ParquetWriter(path, schema, use_dictionary=False, compression="snappy") as writer:
+        with pq.ParquetWriter(fh, schema, use_dictionary=False, compression="snappy") as writer:
             for start in starts:
                 writer.write_batch(batch(start))
             if not rows:
                 writer.write_table(schema.empty_table())
-        return path
+        return
     import pyarrow.csv as pcsv
 
     header = (",".join(_csv_name(n) for n in names) + "\n").encode()
@@ -128,22 +143,20 @@ def write_table(path: str | os.PathLike, names: Sequence[str], columns: Sequence
         return sink.getvalue().to_pybytes()
 
     workers = max(1, min(cpu_count() if threads is None else threads, len(starts)))
-    with open(path, "wb") as fh:
-        fh.write(header)
-        if workers == 1:
-            for start in starts:
-                fh.write(text(start))
-        else:
-            # pyarrow formats without the GIL; map keeps the chunks in order, a few ahead at most.
-            with ThreadPoolExecutor(workers) as pool:
-                pending = []
-                for start in starts:
-                    pending.append(pool.submit(text, start))
-                    if len(pending) > 2 * workers:
-                        fh.write(pending.pop(0).result())
-                for future in pending:
-                    fh.write(future.result())
-    return path
+    fh.write(header)
+    if workers == 1:
+        for start in starts:
+            fh.write(text(start))
+        return
+    # pyarrow formats without the GIL; the chunks are written in order, a few formatted ahead at most.
+    with ThreadPoolExecutor(workers) as pool:
+        pending = []
+        for start in starts:
+            pending.append(pool.submit(text, start))
+            if len(pending) > 2 * workers:
+                fh.write(pending.pop(0).result())
+        for future in pending:
+            fh.write(future.result())
 
 
 def _csv_name(name: str) -> str:
@@ -174,4 +187,4 @@ def read_table(path: str | os.PathLike) -> dict[str, np.ndarray]:
     return {n: table.column(n).to_numpy() for n in table.column_names}
 
 
-__all__ = ["FORMATS", "TABLE_CHUNK", "TableError", "check_format", "read_table", "write_table"]
+__all__ = ["FORMATS", "TABLE_CHUNK", "TableError", "check_format", "read_table", "table_bytes", "write_table"]
