@@ -149,3 +149,18 @@ def test_unknown_method_is_refused_with_the_choices(run, tmp_path, capsys):
         run("invdyn", "ttr", "--motion", tmp_path / "m.csv", "--out", tmp_path / "f.csv", "--method", "magic")
     assert info.value.code == 2
     assert "virtual-powers" in capsys.readouterr().err
+
+
+def test_auto_method_and_parquet_output(run, tmp_path):
+    from serialdyn.io.tables import read_table
+
+    motion = ttr_motion(samples=20)
+    motion_csv = write_motion(tmp_path / "motion.csv", motion, motion_columns(ttr_robot()))
+    assert run("invdyn", "ttr", "--motion", motion_csv, "--out", tmp_path / "a.csv") == 0
+    assert run("invdyn", "ttr", "--motion", motion_csv, "--out", tmp_path / "b.parquet", "--method", "auto",
+               "--format", "parquet") == 0
+    csv_table = read_table(tmp_path / "a.csv")
+    parquet = read_table(tmp_path / "b.parquet")
+    assert list(parquet) == list(csv_table) == ["t", "Q1", "Q2", "Q3"]
+    for name in csv_table:
+        assert_rel_close(parquet[name], csv_table[name], RTOL_METHODS, name)

@@ -93,7 +93,7 @@ def test_failed_write_leaves_the_folder_as_it_was(tmp_path, monkeypatch):
     out.mkdir()
     (out / "keep.txt").write_text("old")
 
-    def broken(case):
+    def broken(case, table_format="csv"):
         files = {"ttr.csv": b"x"}
         files["sub/none.png"] = b"y"
         return files
@@ -123,3 +123,16 @@ def test_figures_are_the_same_drawn_in_parallel_or_not(monkeypatch):
     forked = command.render(case)
     monkeypatch.setattr(parallel, "cpu_count", lambda: 1)
     assert command.render(case) == forked
+
+
+@pytest.mark.parametrize("fmt", ["parquet", "npz"])
+def test_table_formats_hold_the_csv_values(tmp_path, fmt):
+    from serialdyn.io.tables import read_table as read_any
+
+    assert main(["ttr", "--out", str(tmp_path / "csv"), "--samples", "21"]) == 0
+    assert main(["ttr", "--out", str(tmp_path / fmt), "--samples", "21", "--format", fmt]) == 0
+    assert not (tmp_path / fmt / "ttr.csv").exists()
+    header, data = read_table(tmp_path / "csv" / "ttr.csv")
+    table = read_any(tmp_path / fmt / f"ttr.{fmt}")
+    assert tuple(table) == CSV_COLUMNS == tuple(header)
+    np.testing.assert_array_equal(np.column_stack(list(table.values())), data)

@@ -5,14 +5,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-import numpy as np
-
 from serialdyn.cli import CommandError
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
-from serialdyn.dynamics import METHODS, Method, inverse_dynamics
+from serialdyn.dynamics import AUTO, METHODS, Method, inverse_dynamics
 from serialdyn.io import DescriptionError
 from serialdyn.io.motion_csv import read_motion_csv
-from serialdyn.io.output import OutputError, csv_bytes, write_file
+from serialdyn.io.output import OutputError, write_file
+from serialdyn.io.tables import FORMATS, table_bytes
 from serialdyn.motion import MotionError
 
 
@@ -27,9 +26,11 @@ def register(subparsers) -> None:
     )
     add_robot_arguments(parser)
     parser.add_argument("--motion", required=True, type=Path, metavar="MOTION.csv", help="the joint motion")
-    parser.add_argument("--method", choices=[m.value for m in METHODS], default=Method.VIRTUAL_POWERS.value,
-                        help="inverse-dynamics method (default: %(default)s)")
+    parser.add_argument("--method", choices=[*(m.value for m in METHODS), AUTO], default=Method.VIRTUAL_POWERS.value,
+                        help="inverse-dynamics method (default: %(default)s; auto: the fastest available)")
     parser.add_argument("--out", required=True, type=Path, metavar="OUT.csv", help="where to write the forces")
+    parser.add_argument("--format", choices=FORMATS, default="csv", dest="table_format",
+                        help="table format of OUT (default %(default)s)")
     parser.set_defaults(func=run)
 
 
@@ -45,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(str(exc)) from None
     columns = ["t"] + [f"Q{j + 1}" for j in range(robot.n)]
     try:
-        write_file(args.out, csv_bytes(columns, np.column_stack([forces.t, forces.Q])))
+        write_file(args.out, table_bytes(columns, [forces.t, *forces.Q.T], args.table_format))
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     except OSError as exc:

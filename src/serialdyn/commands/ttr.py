@@ -10,7 +10,8 @@ import numpy as np
 
 from serialdyn.cli import CommandError
 from serialdyn.dynamics import JointForces, virtual_powers
-from serialdyn.io.output import OutputError, check_writable, csv_bytes, write_folder
+from serialdyn.io.output import OutputError, check_writable, write_folder
+from serialdyn.io.tables import FORMATS, table_bytes
 from serialdyn.jacobians import Singularities, point_jacobian_0, singularities
 from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.motion import Motion
@@ -56,6 +57,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-weaving", action="store_true", help="keep the electrode still (phi32 = 0)")
     p.add_argument("--samples", type=int, default=None, metavar="N",
                    help="number of time samples, ends included (default: 100 per second, 801 for the quarter)")
+    p.add_argument("--format", choices=FORMATS, default="csv", dest="table_format",
+                   help="format of the table ttr.<format> (default %(default)s; parquet for pandas and polars)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help=f"override a parameter (SI units); names: {', '.join(TTRParameters.names())}")
     p.set_defaults(func=run)
@@ -197,11 +200,12 @@ def summary_markdown(case: TTRCase) -> str:
     return "\n".join(lines)
 
 
-def render(case: TTRCase) -> dict[str, bytes]:
+def render(case: TTRCase, table_format: str = "csv") -> dict[str, bytes]:
     """All output files, in memory."""
     from serialdyn.charts import joint_force_chart, joint_forces_chart, render_charts
 
-    files = {"ttr.csv": csv_bytes(CSV_COLUMNS, table(case)), "summary.md": summary_markdown(case).encode()}
+    files = {f"ttr.{table_format}": table_bytes(CSV_COLUMNS, list(table(case).T), table_format, CSV_UNITS),
+             "summary.md": summary_markdown(case).encode()}
     titles = ("Force f10 of the first actuator (Fig. 2)", "Force f21 of the second actuator (Fig. 3)",
               "Torque m32 of the third actuator (Fig. 4)")
     charts = {"forces": joint_forces_chart(case.forces, FORCE_NAMES, FORCE_UNITS,
@@ -222,7 +226,7 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(str(exc)) from None
     case = compute(params, Span(args.span), not args.no_weaving, args.samples)
     try:
-        written = write_folder(args.out, render(case))
+        written = write_folder(args.out, render(case, args.table_format))
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz = case.sizing
