@@ -23,6 +23,8 @@ def build_parser(commands: tuple[str, ...] = COMMANDS) -> argparse.ArgumentParse
         description="Kinematics and dynamics of serial robots by the recursive matrix method.",
     )
     parser.add_argument("--version", action="version", version=f"serialdyn {__version__}")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bars or wait messages (they show only on a terminal anyway)")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in commands:
         importlib.import_module(f"serialdyn.commands.{name}").register(sub)
@@ -32,8 +34,13 @@ def build_parser(commands: tuple[str, ...] = COMMANDS) -> argparse.ArgumentParse
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     # Naming a command imports that command's module alone; anything else (help, a typo) needs all.
-    parser = build_parser((argv[0],) if argv and argv[0] in COMMANDS else COMMANDS)
+    first = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser((first,) if first in COMMANDS else COMMANDS)
     args = parser.parse_args(argv)
+    if args.quiet:
+        from serialdyn.progress import set_quiet
+
+        set_quiet()
     try:
         return int(args.func(args) or 0)
     except CommandError as exc:

@@ -47,6 +47,7 @@ from serialdyn.io.output import write_file
 from serialdyn.kinematics import chain_state
 from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
+from serialdyn.progress import waiting
 from serialdyn.robots.ttr import TTRParameters
 
 GENERATOR_VERSION = "2"
@@ -594,9 +595,10 @@ class Kernel:
                 return _import(path, f"serialdyn_kernel_{self.key[:32]}_{suffix}")
             except Exception as exc:
                 reason = f"does not load ({type(exc).__name__}: {exc})"
-        program = self._build()
-        path.parent.mkdir(parents=True, exist_ok=True)
-        write_file(path, _file_text(self.key, f"{self.name} ({suffix})", make(program)).encode())
+        with waiting(f"generating the {suffix} kernel {self.name} (once; cached in {self.directory})"):
+            program = self._build()
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_file(path, _file_text(self.key, f"{self.name} ({suffix})", make(program)).encode())
         self.origin, self.reason = "generated", reason
         return _import(path, f"serialdyn_kernel_{self.key[:32]}_{suffix}")
 
@@ -634,7 +636,12 @@ class Kernel:
             self._numba_fn, self._numba_block = module.evaluate, module.BLOCK
         out = np.empty((n, self.outputs))
         if n:
-            outside = self._numba_fn(*[np.ascontiguousarray(a) for a in arrays], out)
+            inputs = [np.ascontiguousarray(a) for a in arrays]
+            if self._numba_fn.signatures:
+                outside = self._numba_fn(*inputs, out)
+            else:
+                with waiting(f"loading or compiling the numba kernel {self.name} (once per machine)"):
+                    outside = self._numba_fn(*inputs, out)
             for b in np.flatnonzero(outside):
                 sl = slice(b * self._numba_block, (b + 1) * self._numba_block)
                 out[sl] = self.numpy(*[a[sl] for a in arrays])

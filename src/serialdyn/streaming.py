@@ -20,6 +20,7 @@ from serialdyn.dynamics.common import JointForces, check_finite
 from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
 from serialdyn.parallel import cpu_count, run_chunks
+from serialdyn.progress import bar
 
 STREAM_CHUNK = 16384
 """Time samples per chunk: a chunk's motion and kinematics stay within a few MB (cache-sized),
@@ -87,15 +88,17 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
     forces = _chunk_forces(robot, key)
     out = np.empty((samples, robot.n))
 
-    def work(start: int) -> None:
-        stop = min(start + chunk, samples)
-        motion = motion_at(t[start:stop])
-        motion.require_joints(robot)
-        if motion.samples != stop - start:
-            raise ValueError(f"motion_at gave {motion.samples} samples for {stop - start} times")
-        out[start:stop] = forces(motion)
+    with bar(samples, f"{robot.name}: inverse dynamics") as progress:
+        def work(start: int) -> None:
+            stop = min(start + chunk, samples)
+            motion = motion_at(t[start:stop])
+            motion.require_joints(robot)
+            if motion.samples != stop - start:
+                raise ValueError(f"motion_at gave {motion.samples} samples for {stop - start} times")
+            out[start:stop] = forces(motion)
+            progress.update(stop - start)
 
-    run_chunks(work, range(0, samples, chunk), cpu_count() if threads is None else threads)
+        run_chunks(work, range(0, samples, chunk), cpu_count() if threads is None else threads)
     check_finite(out, robot.joint_names, t, f"{robot.name}: {key.value} force")
     return JointForces(t, out, key.value, robot.joint_names)
 

@@ -15,6 +15,7 @@ from serialdyn.io.tables import FORMATS, table_bytes
 from serialdyn.jacobians import Singularities, point_jacobian_0, singularities
 from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.motion import Motion
+from serialdyn.progress import waiting
 from serialdyn.robots.ttr import (
     FORCE_NAMES,
     JOINT_NAMES,
@@ -224,9 +225,11 @@ def run(args: argparse.Namespace) -> int:
         check_writable(args.out)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
-    case = compute(params, Span(args.span), not args.no_weaving, args.samples)
+    with waiting("computing the case"):
+        case = compute(params, Span(args.span), not args.no_weaving, args.samples)
     try:
-        written = write_folder(args.out, render(case, args.table_format))
+        with waiting(f"writing the table and figures into {args.out}"):
+            written = write_folder(args.out, render(case, args.table_format))
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz = case.sizing

@@ -25,6 +25,7 @@ from serialdyn.dynamics.common import JointForces, Method, check_finite
 from serialdyn.model import JointType, Robot
 from serialdyn.motion.core import Motion
 from serialdyn.parallel import cpu_count
+from serialdyn.progress import waiting
 
 
 class JitUnavailableError(ImportError):
@@ -103,10 +104,16 @@ def compiled_forces(robot: Robot, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
                          f"{arrays[0].shape}, {arrays[1].shape} and {arrays[2].shape}")
     out = np.empty(arrays[0].shape)
     workers = cpu_count() if threads is None else threads
-    if out.size and (workers == 1 or out.shape[0] <= kernel.BLOCK):
-        kernel.forces_serial(*arrays, *robot_arrays(robot), out)
-    elif out.size:
-        kernel.forces(*arrays, *robot_arrays(robot), out, workers)
+    serial = workers == 1 or out.shape[0] <= kernel.BLOCK
+    if out.size:
+        function = kernel.forces_serial if serial else kernel.forces
+        args = (*arrays, *robot_arrays(robot), out) + (() if serial else (workers,))
+        if function.signatures:
+            function(*args)
+        else:
+            # First call in this process: loaded from numba's cache, or compiled once per machine.
+            with waiting("loading or compiling the compiled recursion (numba; once per machine)"):
+                function(*args)
     return out
 
 
