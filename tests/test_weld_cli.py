@@ -211,3 +211,16 @@ def test_the_ur5_from_its_urdf_welds_as_the_arm_built_by_hand(tmp_path, monkeypa
     t, q, dq, ddq = joints[:, 0], joints[:, 1:7], joints[:, 7:13], joints[:, 13:19]
     expected = pinocchio_forces(pin.buildModelFromUrdf(str(urdf)), Motion(t, q, dq, ddq))
     assert_rel_close(runs["urdf"][2][:, 1:7], expected, RTOL_METHODS, "UR5 weld forces vs Pinocchio")
+
+
+def test_parquet_tables_hold_the_csv_values(tmp_path):
+    from serialdyn.io.tables import read_table
+
+    base = ["weld", "ttr", "--seam", str(EXAMPLES / "paper.toml"), "--no-figures"]
+    assert main([*base, "--out", str(tmp_path / "csv")]) == 0
+    assert main([*base, "--out", str(tmp_path / "pq"), "--format", "parquet"]) == 0
+    for name in ("joints", "path", "forces", "diagnostics"):
+        header, data = table(tmp_path / "csv" / f"{name}.csv")
+        got = read_table(tmp_path / "pq" / f"{name}.parquet")
+        assert list(got) == header, name
+        np.testing.assert_array_equal(np.column_stack(list(got.values())), data, err_msg=name)

@@ -17,6 +17,7 @@ from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.dynamics import METHODS, Method
 from serialdyn.ik import IKError
 from serialdyn.io.output import OutputError, check_writable
+from serialdyn.io.tables import FORMATS
 from serialdyn.model import ModelError, joint_units
 from serialdyn.motion.seamfile import SeamFileError, load_weld
 from serialdyn.motion.weaving import Pattern
@@ -67,6 +68,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--method", choices=[x.value for x in METHODS], default=Method.VIRTUAL_POWERS.value,
                    help="inverse-dynamics method (default: virtual powers, eq. 20-21)")
     p.add_argument("--no-figures", action="store_true", help="write the tables and the summary only")
+    p.add_argument("--format", choices=FORMATS, default="csv", dest="table_format",
+                   help="format of the tables (default %(default)s; parquet for pandas and polars)")
     p.set_defaults(func=run)
 
 
@@ -128,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
     except (WeldError, ModelError) as exc:
         raise CommandError(str(exc)) from None
     try:
-        written = result.write(args.out, figures=not args.no_figures)
+        written = result.write(args.out, figures=not args.no_figures, table_format=args.table_format)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz = result.sizing

@@ -11,7 +11,8 @@ from serialdyn.diagnostics import Continuity, LimitReport, Manipulability
 from serialdyn.dynamics import JointForces
 from serialdyn.ik import IKSolution, ttr_geometry
 from serialdyn.io.motion_csv import force_header, joint_header
-from serialdyn.io.output import csv_bytes, write_folder
+from serialdyn.io.output import write_folder
+from serialdyn.io.tables import table_bytes
 from serialdyn.kinematics import PointKinematics
 from serialdyn.model import Robot, joint_units
 from serialdyn.motion.core import Motion
@@ -101,9 +102,11 @@ class WeldResult:
 
     # -- files ---------------------------------------------------------------------------------------
 
-    def tables(self) -> dict[str, bytes]:
-        """The CSV tables, ``{file name: bytes}``: ``joints.csv``, ``path.csv``, ``forces.csv`` and
-        ``diagnostics.csv``, one row per sample, units in the headers (``docs/formats.md``)."""
+    def tables(self, table_format: str = "csv") -> dict[str, bytes]:
+        """The tables, ``{file name: bytes}``: ``joints.csv``, ``path.csv``, ``forces.csv`` and
+        ``diagnostics.csv``, one row per sample, units in the headers (``docs/formats.md``); with
+        ``table_format`` ``"parquet"`` or ``"npz"``, the same columns in that format
+        (:mod:`serialdyn.io.tables`)."""
         m, robot = self.motion, self.robot
         p = self.path
         pt, tp = self.ik.point.name, robot.tip_point.name
@@ -121,25 +124,27 @@ class WeldResult:
         diag_cols = ["t [s]", "task_manipulability", "task_sigma_ratio", "tip_manipulability", "tip_sigma_ratio"]
         diag = np.column_stack([m.t, self.task.value, self.task.singular.ratio, self.tip_jacobian.value,
                                 self.tip_jacobian.singular.ratio])
-        return {
-            "joints.csv": csv_bytes(["t [s]", *joint_header(robot)], np.column_stack([m.t, m.q, m.dq, m.ddq])),
-            "path.csv": csv_bytes(path_cols, path_data),
-            "forces.csv": csv_bytes(force_cols, np.column_stack([m.t, self.forces.Q, power, power.sum(axis=1)])),
-            "diagnostics.csv": csv_bytes(diag_cols, diag),
+        tables = {
+            "joints": (["t [s]", *joint_header(robot)], np.column_stack([m.t, m.q, m.dq, m.ddq])),
+            "path": (path_cols, path_data),
+            "forces": (force_cols, np.column_stack([m.t, self.forces.Q, power, power.sum(axis=1)])),
+            "diagnostics": (diag_cols, diag),
         }
+        return {f"{name}.{table_format}": table_bytes(cols, list(data.T), table_format)
+                for name, (cols, data) in tables.items()}
 
-    def files(self, figures: bool = True) -> dict[str, bytes]:
+    def files(self, figures: bool = True, table_format: str = "csv") -> dict[str, bytes]:
         """Every output file in memory: the tables, ``summary.md`` and (with ``figures``) PNG and SVG figures."""
-        out = {**self.tables(), "summary.md": self.summary_markdown().encode()}
+        out = {**self.tables(table_format), "summary.md": self.summary_markdown().encode()}
         if figures:
             from serialdyn.plots import render_figures
 
             out.update(render_figures(self._figure_jobs()))
         return out
 
-    def write(self, out_dir: str | Path, figures: bool = True) -> list[Path]:
+    def write(self, out_dir: str | Path, figures: bool = True, table_format: str = "csv") -> list[Path]:
         """Write :meth:`files` into the folder ``out_dir`` all at once; returns the paths written."""
-        return write_folder(Path(out_dir), self.files(figures))
+        return write_folder(Path(out_dir), self.files(figures, table_format))
 
     # -- figures -------------------------------------------------------------------------------------
 
