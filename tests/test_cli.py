@@ -31,3 +31,33 @@ def test_a_command_imports_its_own_module_alone():
             "print(sorted(m for m in sys.modules if m.startswith('serialdyn.commands.')))")
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert res.stdout.strip().splitlines()[-1] == "['serialdyn.commands.ttr']"
+
+
+def test_library_warnings_reach_the_user_explained(monkeypatch, capsys):
+    import warnings
+
+    from serialdyn import cli
+
+    def noisy(args):
+        warnings.warn('Creating legend with loc="best" can be slow with large amounts of data.', UserWarning,
+                      stacklevel=1)
+        warnings.warn("something else", RuntimeWarning, stacklevel=1)
+        return 0
+
+    monkeypatch.setattr(cli, "build_parser", lambda commands: _parser_running(noisy))
+    with warnings.catch_warnings():
+        warnings.simplefilter("default")
+        assert cli.main(["ttr"]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == 2 and all(line.startswith("serialdyn ttr: note: ") for line in err)
+    assert "the figure is complete" in err[0] and "the results are computed all the same" in err[1]
+
+
+def _parser_running(func):
+    import argparse
+
+    parser = argparse.ArgumentParser()
+    parser.add_argument("command")
+    parser.add_argument("--quiet", action="store_true")
+    parser.set_defaults(func=func)
+    return parser

@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import sys
+import warnings
 
 from serialdyn import __version__
 
@@ -42,10 +43,32 @@ def main(argv: list[str] | None = None) -> int:
 
         set_quiet()
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _explained(args.command)
+            return int(args.func(args) or 0)
     except CommandError as exc:
         print(f"serialdyn {args.command}: error: {exc}", file=sys.stderr)
         return 2
+
+
+KNOWN_WARNINGS = {
+    "Creating legend with loc=\"best\" can be slow": "matplotlib took long to place a legend on a long "
+    "series; the figure is complete",
+}
+"""Warnings of the libraries serialdyn uses that users meet, and what they mean for the results."""
+
+
+def _explained(command: str):
+    """A ``warnings.showwarning`` that says which library warned and what it means, on one line."""
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        text = str(message)
+        source = filename.replace("\\", "/").split("/site-packages/")[-1].split("/")[0]
+        meaning = next((m for k, m in KNOWN_WARNINGS.items() if k in text), None)
+        note = meaning or "reported by a library serialdyn uses; the results are computed all the same"
+        print(f"serialdyn {command}: note: {source} warns: {text} ({note})", file=file or sys.stderr)
+
+    return show
 
 
 if __name__ == "__main__":
