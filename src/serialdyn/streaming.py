@@ -100,7 +100,7 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
 
         run_chunks(work, range(0, samples, chunk), cpu_count() if threads is None else threads)
     check_finite(out, robot.joint_names, t, f"{robot.name}: {key.value} force")
-    return JointForces(t, out, key.value, robot.joint_names)
+    return JointForces.of(robot, t, out, key.value)
 
 
 __all__ = ["STREAM_CHUNK", "stream_inverse_dynamics"]

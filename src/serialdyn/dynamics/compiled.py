@@ -142,7 +142,7 @@ def compiled_inverse_dynamics(robot: Robot, motion: Motion, threads: int | None 
     motion.require_joints(robot)
     out = compiled_forces(robot, motion.q, motion.dq, motion.ddq, threads)
     check_finite(out, robot.joint_names, motion.t, f"{robot.name}: compiled force")
-    return JointForces(motion.t, out, Method.COMPILED.value, robot.joint_names)
+    return JointForces.of(robot, motion.t, out, Method.COMPILED.value)
 
 
 __all__ = ["JitUnavailableError", "available", "compiled_forces", "compiled_inverse_dynamics", "robot_arrays"]
