@@ -7,7 +7,9 @@ so a table of 5e6 rows and 26 columns is written with a few MB beside its column
 - ``csv``: a header row of the column names, then one row per sample, each value as the shortest
   decimal that reads back to the same double (pyarrow's CSV writer; about 3 times faster than
   ``np.savetxt`` with ``%.17g``). The chunks are formatted on all CPUs and written in order.
-  ``-0.0`` is written as ``0``.
+  ``-0.0`` is written as ``0``. Small tables (:data:`SMALL_TABLE`) are formatted by Python's
+  ``repr``, whose notation differs in places (``1e-05`` for pyarrow's ``0.00001``, ``2.0`` for
+  ``2``) for the same values.
 - ``parquet``: one row group per chunk (pyarrow), column units in the field metadata; what
   pandas (``pd.read_parquet``) and polars (``pl.read_parquet``) load directly.
 - ``npz``: one array per column (``np.load(path)[name]``), plus ``__units__`` where units are given.
@@ -33,6 +35,10 @@ FORMATS = ("csv", "parquet", "npz")
 
 TABLE_CHUNK = 65536
 """Rows formatted or written together."""
+
+SMALL_TABLE = 200_000
+"""CSV tables of up to this many values are formatted by Python's ``repr`` (shortest round-trip
+decimals too): importing pyarrow would take longer than the table (a few tenths of a second)."""
 
 
 class TableError(ValueError):
@@ -110,9 +116,15 @@ def _write(fh: BinaryIO, names, columns, fmt, units, chunk, threads) -> None:
             payload["__units__"] = np.array(list(units))
         np.savez(fh, **payload)
         return
+    rows = arrays[0].shape[0] if arrays else 0
+    if fmt == "csv" and rows * len(arrays) <= SMALL_TABLE:
+        fh.write((",".join(_csv_name(n) for n in names) + "\n").encode())
+        # Adding 0.0 turns -0.0 into 0.0, which readers of the table would take for a sign.
+        lists = [(a + 0.0).tolist() for a in arrays]
+        fh.write("".join(",".join(map(repr, row)) + "\n" for row in zip(*lists, strict=True)).encode())
+        return
     import pyarrow as pa
 
-    rows = arrays[0].shape[0] if arrays else 0
     fields = [pa.field(n, pa.float64(), metadata=None if units is None else {"unit": u})
               for n, u in zip(names, units if units is not None else [None] * len(names), strict=True)]
     schema = pa.schema(fields)
