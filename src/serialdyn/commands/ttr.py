@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import argparse
+from functools import partial
 from pathlib import Path
 
 from serialdyn.cli import CommandError
-from serialdyn.io.output import OutputError, check_writable
+from serialdyn.figures.options import add_formats_argument
+from serialdyn.io.output import OutputError, check_writable, write_folder
 from serialdyn.io.tables import FORMATS
 from serialdyn.model import joint_units
 from serialdyn.progress import waiting
+from serialdyn.report.options import add_html_argument, finish
 from serialdyn.robots.ttr import ParameterError, Span, TTRParameters
 from serialdyn.robots.ttr.case import paper_case
 
@@ -34,6 +37,8 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="format of the table ttr.<format> (default %(default)s; parquet for pandas and polars)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help=f"override a parameter (SI units); names: {', '.join(TTRParameters.names())}")
+    add_formats_argument(p)
+    add_html_argument(p)
     p.set_defaults(func=run)
 
 
@@ -58,6 +63,12 @@ def parse_overrides(items: list[str]) -> TTRParameters:
         raise CommandError(f"--set: {exc}") from None
 
 
+def ttr_scene(case):
+    from serialdyn.report import ttr_scene as scene
+
+    return scene(case)
+
+
 def run(args: argparse.Namespace) -> int:
     params = parse_overrides(args.set)
     if args.samples is not None and args.samples < 1:
@@ -70,7 +81,9 @@ def run(args: argparse.Namespace) -> int:
         case = paper_case(params, Span(args.span), not args.no_weaving, args.samples)
     try:
         with waiting(f"writing the table and figures into {args.out}"):
-            written = case.write(args.out, table_format=args.table_format)
+            files = finish(case.files(formats=args.formats, table_format=args.table_format), partial(ttr_scene, case),
+                           args.html)
+            written = write_folder(args.out, files)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz, units = case.sizing, joint_units(case.robot).force
