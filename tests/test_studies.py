@@ -339,3 +339,22 @@ def test_the_study_figures_keep_their_texts_apart_and_their_legends_off_the_data
     for name, fig in figures.items():
         assert overlapping_texts(fig) == [], name
         assert legends_over_data(fig) == [], name
+
+
+def test_the_deposit_uniformity_of_the_welding_process_is_a_metric(tmp_path):
+    """With a [process] table the seam file gives the deposit per length; its coefficient of variation
+    along the seam is the weld's own (serialdyn.weld.process), and a study can minimise it."""
+    from serialdyn.weld import weld
+
+    paper = EXAMPLES / "seams" / "paper.toml"
+    path = write(tmp_path, "[variables]\nweave.frequency = [0.5, 1.0]\n[weld]\nsample_rate = 20\n"
+                           "[objectives]\ndeposit_cv = \"min\"\n[constraints]\ndeposit_across_cv = { max = 10 }\n")
+    result = sweep("ttr", paper, path, workers=0)
+    c = result.columns
+    for row, nu in enumerate((0.5, 1.0)):
+        run = weld("ttr", paper, weave={"frequency": nu, "cycle": None}, time={"sample_rate": 20})
+        assert c["deposit_cv"][row] == run.process.metrics.deposit_uniformity.cv
+        assert c["deposit_across_cv"][row] == run.process.deposit.across_uniformity.cv
+        assert c["speed_cv"][row] == run.process.metrics.speed_uniformity.cv
+    plain = write(tmp_path, "[variables]\nttr.m3 = [1.5]\n[weld]\nsample_rate = 5\n", "plain.toml")
+    assert "deposit_cv" not in sweep("ttr", TTR_LINE, plain, workers=0).metrics, "no [process] table, no deposit"

@@ -37,7 +37,7 @@ from serialdyn.model import Robot
 from serialdyn.studies.dataset import Dataset, DatasetError, schema
 from serialdyn.studies.design import variant_values
 from serialdyn.studies.study import Study, load_study
-from serialdyn.studies.variant import Context, check, evaluate, metrics
+from serialdyn.studies.variant import Context, check, evaluate
 
 TASK_SECONDS = 1.0
 """Aimed duration of one task: Dask's overhead per task is about 1 ms, so this keeps it near 0.1 %."""
@@ -171,7 +171,7 @@ def sweep(robot: Robot | str, seam: str | Path, study: Study | str | Path, clien
     ctx = make_context(robot, seam, study)
     values = variant_values(ctx.study)
     check(ctx, values)
-    mets = metrics(ctx.robot)
+    mets = ctx.metrics()
     fp = fingerprint(ctx, values)
     variables = {v.name: v.categorical for v in ctx.study.variables}
     sch = schema(variables, tuple(mets))

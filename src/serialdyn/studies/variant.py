@@ -62,8 +62,9 @@ class Metric:
     better: str = "min"
 
 
-def metrics(robot: Robot) -> dict[str, Metric]:
-    """The metrics of every variant of ``robot`` (its joint names name the actuator columns)."""
+def metrics(robot: Robot, process: bool = False) -> dict[str, Metric]:
+    """The metrics of every variant of ``robot`` (its actuator names name the force columns); ``process``:
+    the seam file has a ``[process]`` table, which gives the deposit per length along the seam."""
     out = [
         Metric("reached", "1", 0.0, 1.0, "fraction of the seam's samples followed before the first failure "
                                           "(1: the whole weld)", "max"),
@@ -85,6 +86,13 @@ def metrics(robot: Robot) -> dict[str, Metric]:
                           "largest peak |Q| / effort_max over the joints with an effort limit (1: at a rating)"))
     out.append(Metric("energy", "J", 0.0, INFINITE, "work of the actuators' driving phases, summed over the "
                                                     "joints (integral of max(Q dq, 0))"))
+    out.append(Metric("speed_cv", "1", 0.0, INFINITE, "coefficient of variation of the travel speed over equal "
+                                                      "cells of seam (0: even; serialdyn.weld.process)"))
+    out.append(Metric("deposit_across_cv", "1", 0.0, INFINITE, "coefficient of variation of the deposit map "
+                                                               "across the bead, inside its band (0: even)"))
+    if process:
+        out.append(Metric("deposit_cv", "1", 0.0, INFINITE, "coefficient of variation of the deposit per length "
+                                                            "along the seam (0: a uniform bead)"))
     return {m.name: m for m in out}
 
 
@@ -123,6 +131,10 @@ class Context:
             cache[seam_values] = parse_weld(self.seam_text, self.seam_source, seam_overrides(self.study, values))
         return cache[seam_values]
 
+    def metrics(self) -> dict[str, Metric]:
+        """The metrics of this study's variants (with the deposit when the seam file has a process)."""
+        return metrics(self.robot, _has_process(self.seam_text))
+
     def __getstate__(self):
         return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
 
@@ -130,6 +142,12 @@ class Context:
         for k, v in state.items():
             object.__setattr__(self, k, v)
         object.__setattr__(self, "_specs", {})
+
+
+def _has_process(seam_text: str) -> bool:
+    import tomllib
+
+    return "process" in tomllib.loads(seam_text)
 
 
 def seam_overrides(study: Study, values: dict[str, Any]) -> dict[str, dict]:
@@ -255,7 +273,7 @@ def evaluate(ctx: Context, values: dict[str, Any]) -> dict[str, Any]:
     from serialdyn.weld import weld
 
     robot, spec, point = build(ctx, values)
-    names = metrics(ctx.robot)
+    names = ctx.metrics()
     row: dict[str, Any] = dict.fromkeys(names, math.nan)
     samples = sample_times(spec.law.duration, spec.sample_rate).shape[0]
     row["samples"] = samples
@@ -285,6 +303,12 @@ def reduce(run, names: dict[str, Metric]) -> dict[str, Any]:
         row["effort_ratio"] = float(max(sz.peak[j] / b.effort_max for j, b in enumerate(robot.bodies)
                                         if math.isfinite(b.effort_max)))
     row["energy"] = float(sz.positive_energy.sum())
+    process = getattr(run, "process", None)
+    if process is not None:
+        row["speed_cv"] = float(process.metrics.speed_uniformity.cv)
+        row["deposit_across_cv"] = float(process.deposit.across_uniformity.cv)
+        if "deposit_cv" in names and process.metrics.deposit_uniformity is not None:
+            row["deposit_cv"] = float(process.metrics.deposit_uniformity.cv)
     row["samples"] = run.motion.samples
     return row
 
@@ -306,7 +330,7 @@ def check(ctx: Context, values: list[dict[str, Any]]) -> None:
                 raise v.error(f"ttr.* variables rebuild the built-in TTR robot; the robot is {robot.name!r}")
             if v.key not in ctx.ttr.names():
                 raise v.error(f"unknown TTR parameter {v.key!r}; expected one of {', '.join(ctx.ttr.names())}")
-    study.check_metrics({m.name: (m.low, m.high, m.unit) for m in metrics(robot).values()})
+    study.check_metrics({m.name: (m.low, m.high, m.unit) for m in ctx.metrics().values()})
     from serialdyn.model import ModelError, PointError
     from serialdyn.motion.weaving import WeaveError
     from serialdyn.robots.ttr import ParameterError
