@@ -9,7 +9,9 @@ from pathlib import Path
 from serialdyn.cli import CommandError
 from serialdyn.figures.options import add_formats_argument
 from serialdyn.io.output import OutputError, check_writable, write_folder
+from serialdyn.io.tables import FORMATS
 from serialdyn.model import joint_units
+from serialdyn.progress import waiting
 from serialdyn.report.options import add_html_argument, finish
 from serialdyn.robots.ttr import ParameterError, Span, TTRParameters
 from serialdyn.robots.ttr.case import paper_case
@@ -31,6 +33,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-weaving", action="store_true", help="keep the electrode still (phi32 = 0)")
     p.add_argument("--samples", type=int, default=None, metavar="N",
                    help="number of time samples, ends included (default: 100 per second, 801 for the quarter)")
+    p.add_argument("--format", choices=FORMATS, default="csv", dest="table_format",
+                   help="format of the table ttr.<format> (default %(default)s; parquet for pandas and polars)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                    help=f"override a parameter (SI units); names: {', '.join(TTRParameters.names())}")
     add_formats_argument(p)
@@ -73,10 +77,13 @@ def run(args: argparse.Namespace) -> int:
         check_writable(args.out)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
-    case = paper_case(params, Span(args.span), not args.no_weaving, args.samples)
+    with waiting("computing the case"):
+        case = paper_case(params, Span(args.span), not args.no_weaving, args.samples)
     try:
-        files = finish(case.files(formats=args.formats), partial(ttr_scene, case), args.html)
-        written = write_folder(args.out, files)
+        with waiting(f"writing the table and figures into {args.out}"):
+            files = finish(case.files(formats=args.formats, table_format=args.table_format), partial(ttr_scene, case),
+                           args.html)
+            written = write_folder(args.out, files)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz, units = case.sizing, joint_units(case.robot).force
