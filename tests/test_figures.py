@@ -233,7 +233,7 @@ def test_weld_command_files_are_small_and_in_the_formats_asked(tmp_path, monkeyp
     assert main(["weld", "ur5_like", "--seam", str(EXAMPLES / "line_zigzag.toml"), "--out", str(out),
                  "--rate", "50", "--formats", "svg,pdf"]) == 0
     figures = [p for p in out.iterdir() if p.suffix in (".svg", ".pdf", ".png")]
-    assert {p.suffix for p in figures} == {".svg", ".pdf"} and len(figures) == 12
+    assert {p.suffix for p in figures} == {".svg", ".pdf"} and len(figures) == 16
     assert max(p.stat().st_size for p in figures) < MAX_FILE_BYTES
 
 

@@ -335,9 +335,9 @@ def weld_figures(run) -> dict[str, FigureJob]:
 
 def process_figure(run) -> Figure:
     """Travel speed, heat input and deposit per length along the seam (:mod:`serialdyn.weld.process`)."""
-    return run.process.metrics.plot(run.spec.title or "process along the seam")
+    return run.process.metrics.plot("travel speed, heat input and deposit along the seam", case_text(run))
 
 
 def deposit_map_figure(run) -> Figure:
     """The time density of the torch tip over the bead, as a heat map (:mod:`serialdyn.weld.process`)."""
-    return run.process.deposit.plot(f"deposit map of {run.process.bead_point}")
+    return run.process.deposit.plot(f"deposit map of {run.process.bead_point} over the bead", case_text(run))

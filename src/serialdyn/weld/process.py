@@ -283,8 +283,9 @@ class ProcessMetrics:
             data.append(1e6 * self.deposit)
         return cols, np.column_stack(data)
 
-    def plot(self, title: str = "process along the seam"):
-        """A matplotlib Figure: travel speed, heat input and deposit per length against arc length."""
+    def plot(self, title: str = "process along the seam", case: str = ""):
+        """A matplotlib Figure: travel speed, heat input and deposit per length against arc length;
+        ``case`` is a line under the title that states the weld."""
         from matplotlib.figure import Figure
 
         s_mm = 1e3 * self.s_edges
@@ -293,9 +294,7 @@ class ProcessMetrics:
             panels.append(("heat input [kJ/mm]", self.heat_input_kj_per_mm, self.heat_uniformity))
         if self.deposit is not None:
             panels.append(("deposit [mm$^2$]", 1e6 * self.deposit, self.deposit_uniformity))
-        fig = Figure(figsize=(7.0, 1.0 + 1.9 * len(panels)))
-        fig.subplots_adjust(left=0.13, right=0.97, top=1 - 0.55 / (1.0 + 1.9 * len(panels)), bottom=0.12,
-                            hspace=0.35)
+        fig = Figure(figsize=(7.0, 1.4 + 1.9 * len(panels)), layout="constrained")
         axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
         for ax, (label, values, uni) in zip(axes, panels, strict=True):
             ax.stairs(values, s_mm, color="C0", linewidth=1.3, baseline=None)
@@ -303,11 +302,20 @@ class ProcessMetrics:
             ax.set_ylim(0.0, 1.15 * top if top > 0 else 1.0)
             ax.set_ylabel(label, fontsize=8)
             ax.grid(True, alpha=0.3)
-            ax.text(0.99, 0.06, uni.describe(), transform=ax.transAxes, ha="right", va="bottom", fontsize=8)
+            ax.set_title(uni.describe(), fontsize=8, loc="right")
+        for ax in axes[:-1]:
+            ax.tick_params(labelbottom=False)
         axes[-1].set_xlabel("arc length s [mm]")
         axes[-1].set_xlim(s_mm[0], s_mm[-1])
-        fig.suptitle(title, fontsize=10)
+        fig.suptitle(_title(title, case, fig), fontsize="medium")
         return fig
+
+
+def _title(title: str, case: str, fig) -> str:
+    import textwrap
+
+    chars = max(40, int(fig.get_figwidth() * 11))
+    return textwrap.fill(title, chars) + ("\n" + textwrap.fill(case, chars) if case else "")
 
 
 def _arc_length_of(seam: Seam, law: TravelLaw | PaperLaw, value: np.ndarray) -> np.ndarray:
@@ -522,37 +530,36 @@ class DepositMap:
             data.append(self.height.ravel())
         return cols, np.column_stack(data)
 
-    def plot(self, title: str = "deposit map"):
+    def plot(self, title: str = "deposit map", case: str = ""):
         """A matplotlib Figure: the time density (or deposit height) as a heat map over the bead, with
-        the profile across it."""
+        the profile across it; ``case`` is a line under the title that states the weld."""
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(9.0, 3.6))
-        fig.subplots_adjust(left=0.08, right=0.9, top=0.86, bottom=0.15)
-        grid = fig.add_gridspec(1, 2, width_ratios=(5, 1), wspace=0.12)
-        ax = fig.add_subplot(grid[0, 0])
-        side = fig.add_subplot(grid[0, 1], sharey=ax)
+        fig = Figure(figsize=(9.0, 4.0), layout="constrained")
+        ax, side = fig.subplots(1, 2, sharey=True, gridspec_kw={"width_ratios": (5, 1)})
         if self.deposit_rate is not None:
             values, label, prof = 1e3 * self.height, "deposit height [mm]", 1e3 * self.deposit_rate * self.across
+            side_label = "mean along s [mm]"
         else:
             values, label, prof = self.density * 1e-6, "time density [s/mm$^2$]", self.across * 1e-6
+            side_label = "mean along s [s/mm$^2$]"
         mesh = ax.pcolormesh(1e3 * self.s_edges, 1e3 * self.w_edges, values.T, cmap="inferno", shading="flat",
                              rasterized=True)
-        cbar = fig.colorbar(mesh, ax=[ax, side], pad=0.02, fraction=0.04)
-        cbar.set_label(label, fontsize=8)
+        fig.colorbar(mesh, ax=side, pad=0.05, fraction=0.3).set_label(label, fontsize=8)
         for w in self.band:
             ax.axhline(1e3 * w, color="0.7", linewidth=0.6, linestyle=":")
         ax.set_xlabel("arc length s [mm]")
         ax.set_ylabel("across the seam w [mm]")
+        ax.set_title(f"across: {self.across_uniformity.describe()}; along: {self.along_uniformity.describe()}",
+                     fontsize=8)
         w_mid = 0.5 * (self.w_edges[1:] + self.w_edges[:-1])
         side.plot(prof, 1e3 * w_mid, color="C0")
         side.set_xlim(left=0.0)
         side.locator_params(axis="x", nbins=2)
         side.tick_params(labelleft=False, labelsize=7)
-        side.set_xlabel("mean along s", fontsize=8)
+        side.set_xlabel(side_label, fontsize=8)
         side.grid(True, alpha=0.3)
-        fig.suptitle(f"{title}\nacross: {self.across_uniformity.describe()}; along: "
-                     f"{self.along_uniformity.describe()}", fontsize=9)
+        fig.suptitle(_title(title, case, fig), fontsize="medium")
         return fig
 
 
