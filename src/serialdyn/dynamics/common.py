@@ -16,6 +16,7 @@ class Method(StrEnum):
     NEWTON_EULER = "newton-euler"
     LAGRANGE = "lagrange"
     GENERATED = "generated"
+    COMPILED = "compiled"
 
 
 @dataclass(frozen=True)
@@ -86,11 +87,15 @@ class JointForces:
 
         return csv_bytes(self.columns(), np.column_stack([self.t, self.Q]))
 
-    def write(self, path: str | Path) -> Path:
-        """Write :meth:`csv` to the file ``path`` (replaced whole, or left as it was on failure)."""
+    def write(self, path: str | Path, table_format: str = "csv") -> Path:
+        """Write :meth:`csv` to the file ``path`` (replaced whole, or left as it was on failure); with
+        ``table_format`` ``"parquet"`` or ``"npz"``, the same columns in that format
+        (:mod:`serialdyn.io.tables`)."""
         from serialdyn.io.output import write_file
+        from serialdyn.io.tables import table_bytes
 
-        write_file(Path(path), self.csv())
+        data = self.csv() if table_format == "csv" else table_bytes(self.columns(), [self.t, *self.Q.T], table_format)
+        write_file(Path(path), data)
         return Path(path)
 
     def plot(self) -> dict:
