@@ -93,8 +93,8 @@ def map_figure(result) -> Figure:
             mesh = ax.scatter(m.x[good], m.y[good], c=m.value[good], cmap=cmap, s=30, vmin=lo, vmax=hi)
             xs, ys = m.x[~good], m.y[~good]
         if xs.size:
+            ax.scatter(xs, ys, marker="x", color="0.35", s=25, label=None if crossed else "no variant qualifies")
             crossed = True
-            ax.scatter(xs, ys, marker="x", color="0.35", s=25, label="no variant qualifies" if ax is axes[0] else None)
         fig.colorbar(mesh, ax=ax, label=label)
         if row is not None:
             ax.scatter([float(cols[xn][row])], [float(cols[yn][row])], marker="*", s=220, color="w",
