@@ -19,6 +19,7 @@ from serialdyn.dynamics import METHODS, Method
 from serialdyn.figures.options import add_formats_argument
 from serialdyn.ik import IKError
 from serialdyn.io.output import OutputError, check_writable, write_folder
+from serialdyn.io.tables import FORMATS
 from serialdyn.model import ModelError, joint_units
 from serialdyn.motion.seamfile import SeamFileError, load_weld
 from serialdyn.motion.weaving import Pattern
@@ -77,6 +78,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--no-figures", action="store_true", help="write the tables and the summary only")
     add_formats_argument(p)
     add_html_argument(p)
+    p.add_argument("--format", choices=FORMATS, default="csv", dest="table_format",
+                   help="format of the tables (default %(default)s; parquet for pandas and polars); "
+                        "--formats chooses the figures'")
     p.set_defaults(func=run)
 
 
@@ -146,8 +150,8 @@ def run(args: argparse.Namespace) -> int:
     except (WeldError, ModelError) as exc:
         raise CommandError(str(exc)) from None
     try:
-        files = finish(result.files(figures=not args.no_figures, formats=args.formats), partial(weld_scene, result),
-                       args.html)
+        files = finish(result.files(figures=not args.no_figures, formats=args.formats,
+                                    table_format=args.table_format), partial(weld_scene, result), args.html)
         written = write_folder(args.out, files)
     except OutputError as exc:
         raise CommandError(str(exc)) from None

@@ -12,7 +12,8 @@ from serialdyn.dynamics import JointForces
 from serialdyn.figures.formats import DEFAULT_FORMATS
 from serialdyn.ik import IKSolution, ttr_geometry
 from serialdyn.io.motion_csv import force_header, joint_header
-from serialdyn.io.output import csv_bytes, write_folder
+from serialdyn.io.output import write_folder
+from serialdyn.io.tables import table_bytes
 from serialdyn.kinematics import PointKinematics
 from serialdyn.model import Robot, joint_units
 from serialdyn.motion.core import Motion
@@ -111,9 +112,11 @@ class WeldResult:
 
     # -- files ---------------------------------------------------------------------------------------
 
-    def tables(self) -> dict[str, bytes]:
-        """The CSV tables, ``{file name: bytes}``: ``joints.csv``, ``path.csv``, ``forces.csv`` and
-        ``diagnostics.csv``, one row per sample, units in the headers (``docs/formats.md``)."""
+    def tables(self, table_format: str = "csv") -> dict[str, bytes]:
+        """The tables, ``{file name: bytes}``: ``joints.csv``, ``path.csv``, ``forces.csv`` and
+        ``diagnostics.csv``, one row per sample, units in the headers (``docs/formats.md``); with
+        ``table_format`` ``"parquet"`` or ``"npz"``, the same columns in that format
+        (:mod:`serialdyn.io.tables`)."""
         m, robot = self.motion, self.robot
         p = self.path
         pt, tp = self.ik.point.name, robot.tip_point.name
@@ -131,31 +134,33 @@ class WeldResult:
         diag_cols = ["t [s]", "task_manipulability", "task_sigma_ratio", "tip_manipulability", "tip_sigma_ratio"]
         diag = np.column_stack([m.t, self.task.value, self.task.singular.ratio, self.tip_jacobian.value,
                                 self.tip_jacobian.singular.ratio])
-        out = {
-            "joints.csv": csv_bytes(["t [s]", *joint_header(robot)], np.column_stack([m.t, m.q, m.dq, m.ddq])),
-            "path.csv": csv_bytes(path_cols, path_data),
-            "forces.csv": csv_bytes(force_cols, np.column_stack([m.t, self.forces.Q, power, power.sum(axis=1)])),
-            "diagnostics.csv": csv_bytes(diag_cols, diag),
+        tables = {
+            "joints": (["t [s]", *joint_header(robot)], np.column_stack([m.t, m.q, m.dq, m.ddq])),
+            "path": (path_cols, path_data),
+            "forces": (force_cols, np.column_stack([m.t, self.forces.Q, power, power.sum(axis=1)])),
+            "diagnostics": (diag_cols, diag),
         }
         if self.process is not None:
-            out["process.csv"] = csv_bytes(*self.process.metrics.table())
-            out["deposit_map.csv"] = csv_bytes(*self.process.deposit.table())
-        return out
+            tables["process"] = self.process.metrics.table()
+            tables["deposit_map"] = self.process.deposit.table()
+        return {f"{name}.{table_format}": table_bytes(cols, list(np.asarray(data, dtype=float).T), table_format)
+                for name, (cols, data) in tables.items()}
 
-    def files(self, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS) -> dict[str, bytes]:
-        """Every output file in memory: the tables, ``summary.md`` and (with ``figures``) the figures in
-        ``formats`` (:data:`serialdyn.figures.FORMATS`)."""
-        out = {**self.tables(), "summary.md": self.summary_markdown().encode()}
+    def files(self, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS,
+              table_format: str = "csv") -> dict[str, bytes]:
+        """Every output file in memory: the tables (in ``table_format``), ``summary.md`` and (with
+        ``figures``) the figures in ``formats`` (:data:`serialdyn.figures.FORMATS`)."""
+        out = {**self.tables(table_format), "summary.md": self.summary_markdown().encode()}
         if figures:
             from serialdyn.figures import render, weld_figures
 
             out.update(render(weld_figures(self), formats))
         return out
 
-    def write(self, out_dir: str | Path, figures: bool = True,
-              formats: tuple[str, ...] = DEFAULT_FORMATS) -> list[Path]:
+    def write(self, out_dir: str | Path, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS,
+              table_format: str = "csv") -> list[Path]:
         """Write :meth:`files` into the folder ``out_dir`` all at once; returns the paths written."""
-        return write_folder(Path(out_dir), self.files(figures, formats))
+        return write_folder(Path(out_dir), self.files(figures, formats, table_format))
 
     # -- figures -------------------------------------------------------------------------------------
 

@@ -16,7 +16,8 @@ import numpy as np
 from serialdyn.dynamics import JointForces, virtual_powers
 from serialdyn.figures.formats import DEFAULT_FORMATS
 from serialdyn.io.motion_csv import force_header, joint_header
-from serialdyn.io.output import csv_bytes, write_folder
+from serialdyn.io.output import write_folder
+from serialdyn.io.tables import table_bytes
 from serialdyn.jacobians import Singularities, point_jacobian_0, singularities
 from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.model import Robot, joint_units
@@ -162,20 +163,23 @@ class TTRCase:
         ]
         return "\n".join(lines)
 
-    def files(self, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS) -> dict[str, bytes]:
-        """Every output file in memory: ``ttr.csv``, ``summary.md`` and (with ``figures``) the paper's
-        Figs. 2-4 and all forces (:mod:`serialdyn.figures.ttr`), in ``formats``."""
-        out = {"ttr.csv": csv_bytes(self.columns(), self.table()), "summary.md": self.summary_markdown().encode()}
+    def files(self, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS,
+              table_format: str = "csv") -> dict[str, bytes]:
+        """Every output file in memory: ``ttr.csv`` (or ``ttr.parquet``, ``ttr.npz`` with
+        ``table_format``, see :mod:`serialdyn.io.tables`), ``summary.md`` and (with ``figures``) the
+        paper's Figs. 2-4 and all forces (:mod:`serialdyn.figures.ttr`), in ``formats``."""
+        out = {f"ttr.{table_format}": table_bytes(self.columns(), list(self.table().T), table_format),
+               "summary.md": self.summary_markdown().encode()}
         if figures:
             from serialdyn.figures import render, ttr_figures
 
             out.update(render(ttr_figures(self), formats))
         return out
 
-    def write(self, out_dir: str | Path, figures: bool = True,
-              formats: tuple[str, ...] = DEFAULT_FORMATS) -> list[Path]:
+    def write(self, out_dir: str | Path, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS,
+              table_format: str = "csv") -> list[Path]:
         """Write :meth:`files` into the folder ``out_dir`` all at once; returns the paths written."""
-        return write_folder(Path(out_dir), self.files(figures, formats))
+        return write_folder(Path(out_dir), self.files(figures, formats, table_format))
 
     def plot(self) -> dict:
         """The figures as ``{name: matplotlib.figure.Figure}``: ``forces`` (f10, f21, m32 over time) and
