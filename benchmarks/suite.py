@@ -289,7 +289,9 @@ def generated_from_t_jobs(params: TTRParameters, t: np.ndarray, numba: bool) -> 
     codegen, threads = _codegen(), _numba_threads(numba)
     if codegen is None:
         return []
-    kernel = codegen.ttr_time_kernel(params)
+    from serialdyn.robots.ttr.symbolic import ttr_time_kernel
+
+    kernel = ttr_time_kernel(params)
     note = "motion and forces in one closed form of t"
     jobs = [Job(f"{GENERATED} (numpy), from t", True, "t", 1, lambda k: kernel(t[:k], backend="numpy"), note=note)]
     if threads is not None:

@@ -16,6 +16,7 @@ from serialdyn.dynamics import inverse_dynamics
 from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.model import Body, Robot
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
+from serialdyn.robots.ttr.symbolic import ttr_time_kernel
 from tests.chains import SineMotion, random_robot
 from tests.helpers import RTOL_ROUNDING, assert_rel_close
 
@@ -67,7 +68,7 @@ def test_ttr_kernel_and_generated_method(tmp_path, monkeypatch):
 def test_ttr_kernel_of_time_matches_the_recursion_along_the_seam(tmp_path, weaving):
     params = TTRParameters()
     motion = ttr_motion(params, span="half", samples=2001, weaving=weaving)
-    kernel = C.ttr_time_kernel(params, weaving, tmp_path)
+    kernel = ttr_time_kernel(params, weaving, tmp_path)
     ref = virtual_powers(ttr_robot(params), motion).Q
     assert_rel_close(kernel(motion.t), ref, RTOL_ROUNDING, "numpy kernel of t")
     assert_rel_close(kernel(motion.t, backend="numba"), ref, RTOL_ROUNDING, "numba kernel of t")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from serialdyn.ik import IKError, NumericalIK, PointTarget, rotation_vector, ttr_inverse_kinematics
+from serialdyn.ik import IKError, NumericalIK, PointTarget, rotation_vector
 from serialdyn.kinematics import kinematics, point_kinematics
 from serialdyn.model import Body, BodyPoint
 from serialdyn.motion import Motion
@@ -18,6 +18,7 @@ from serialdyn.motion.seams import LineSeam
 from serialdyn.motion.timelaws import TravelLaw, sample_times
 from serialdyn.motion.weaving import Pattern, Weave, weld_path
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
+from serialdyn.robots.ttr.ik import ttr_inverse_kinematics
 from tests.helpers import RTOL_FINITE_DIFF, RTOL_METHODS, RTOL_ROUNDING, assert_rel_close, central_difference
 from tests.weld_robots import ur5_like
 

@@ -13,19 +13,20 @@ import sympy
 
 from serialdyn import symbolic as S
 from serialdyn.cli import CommandError
-from serialdyn.commands.symbolic import robot_document, ttr_document
+from serialdyn.commands.symbolic import robot_document
 from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.jacobians import point_jacobian_0
 from serialdyn.kinematics import point_kinematics
 from serialdyn.motion import Motion
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
+from serialdyn.robots.ttr.symbolic import ttr_document, ttr_motion_law, ttr_symbolic_model, ttr_symbols
 from tests.chains import random_robot
 from tests.helpers import RTOL_ROUNDING, assert_rel_close
 
 
 @pytest.fixture(scope="module")
 def ttr():
-    model = S.ttr_symbolic_model()
+    model = ttr_symbolic_model()
     return model, S.model_forms(model)
 
 
@@ -43,7 +44,7 @@ def _evaluate(exprs, symbols, values, motion):
 
 def test_ttr_forms_reduce_to_the_paper(ttr):
     model, forms = ttr
-    s = S.ttr_symbols()
+    s = ttr_symbols()
     phi = model.q[2]
     dphi = model.dq[2]
     dd10, dd21, ddphi = model.ddq
@@ -61,7 +62,7 @@ def test_ttr_forms_reduce_to_the_paper(ttr):
 def test_ttr_forms_equal_an_independent_lagrange_derivation(ttr):
     """T and V of the three bodies written from the paper's geometry (eq. 10, C = O3 + r3G / 2)."""
     model, forms = ttr
-    s = S.ttr_symbols()
+    s = ttr_symbols()
     t = sympy.Symbol("t")
     lam10, lam21, phi = (sympy.Function(n)(t) for n in ("L10", "L21", "PHI"))
     l3, m3 = s["l3"], s["m3"]
@@ -85,7 +86,7 @@ def test_ttr_forms_equal_an_independent_lagrange_derivation(ttr):
 
 def test_ttr_symbolic_bodies_are_those_of_ttr_robot():
     params = TTRParameters(l1=0.8, l2=0.2, l3=0.3, m1=2.0, m2=1.2, m3=0.9, J3=0.04, g=9.7)
-    model = S.ttr_symbolic_model(params)
+    model = ttr_symbolic_model(params)
     robot = ttr_robot(params)
     values = model.values()
 
@@ -103,7 +104,7 @@ def test_ttr_symbolic_bodies_are_those_of_ttr_robot():
 def test_motion_forms_along_the_paper_motion_match_the_recursion(ttr):
     model, forms = ttr
     params = TTRParameters()
-    law = S.ttr_motion_law(params)
+    law = ttr_motion_law(params)
     along = S.motion_forms(model, law, forms)
     values = {**model.values(), **{p.symbol: p.value for p in law.parameters}}
     motion = ttr_motion(params, samples=101)
@@ -164,10 +165,10 @@ def test_latex_round_trips_through_the_python_form(symbols):
     """Each LaTeX equation is well formed and is what SymPy prints for the Python form read back."""
     tex = ttr_document("latex", symbols)
     py = ttr_document("python", symbols)
-    model = S.ttr_symbolic_model(symbols=symbols or "all")
-    law = S.ttr_motion_law(symbols=symbols or "all")
+    model = ttr_symbolic_model(symbols=symbols or "all")
+    law = ttr_motion_law(symbols=symbols or "all")
     names = {**model.latex_names, **law.latex_names}
-    local = {s.name: s for s in (*model.joint_symbols, *S.ttr_symbols().values(), law.t)}
+    local = {s.name: s for s in (*model.joint_symbols, *ttr_symbols().values(), law.t)}
     tex_rows, py_rows = _rows(tex, "%"), _rows(py, "#")
     assert len(tex_rows) == len(py_rows) == 6
     for (head, rhs_tex), (name, rhs_py) in zip(tex_rows, py_rows, strict=True):

@@ -47,7 +47,6 @@ from serialdyn.io.output import write_file
 from serialdyn.kinematics import chain_state
 from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
-from serialdyn.robots.ttr import TTRParameters
 
 GENERATOR_VERSION = "2"
 """Changes whenever the generated code changes for the same input; part of every cache key."""
@@ -776,24 +775,10 @@ def generated_inverse_dynamics(robot: Robot, motion: Motion, backend: str = "num
     return JointForces(motion.t, q, Method.GENERATED.value, robot.joint_names)
 
 
-def ttr_time_kernel(params: TTRParameters | None = None, weaving: bool = True,
-                    directory: str | os.PathLike | None = None) -> Kernel:
-    """The TTR robot's forces as one closed form of time: the seam of eq. (8)-(9), the weaving
-    law and eq. (20)-(21) fused. ``kernel(t) -> [f10, f21, m32]``, shape (N, 3)."""
-    from serialdyn.symbolic import along_motion, ttr_motion_law, ttr_symbolic_model
-
-    p = params or TTRParameters()
-    model = ttr_symbolic_model(p, symbols="none")
-    law = ttr_motion_law(p, symbols="none", weaving=weaving)
-    exprs = along_motion(model.forces, model, law)
-    return expression_kernel("ttr-t" if weaving else "ttr-t-noweave", exprs,
-                             [Argument("t", (law.t,), vector=False)], directory)
-
-
 __all__ = [
     "CACHE_ENV", "DEFAULT_CHUNK", "GENERATOR_VERSION", "NUMBA_BLOCK", "NUMBA_FASTMATH", "Argument",
     "JitUnavailableError", "Kernel",
     "OpCount", "ScalarProgram", "cache_dir", "expression_kernel", "generated_inverse_dynamics",
     "inverse_dynamics_kernel", "inverse_dynamics_program", "numba_source", "numpy_source", "program_op_count",
-    "recursion_op_count", "robot_description", "scalar_program", "ttr_time_kernel",
+    "recursion_op_count", "robot_description", "scalar_program",
 ]

@@ -1,22 +1,18 @@
 """Inverse kinematics along a path: joint motions that make a body point follow a target.
 
-Two solvers give the same result objects:
-
-- :func:`ttr_inverse_kinematics`, the seed paper's closed form for the TTR robot (eq. 9):
-  ``lambda10 = x30``, ``lambda21 = y30 - l2`` for the path of O3 (the seam), which must stay at the
-  height ``l1``; ``phi32`` is left at 0 for the weave;
-- :class:`NumericalIK` for any chain: Newton steps with damped least squares on the analytic
-  Jacobian (:func:`serialdyn.jacobians.jacobian_columns`), continued along the path (each block of
-  samples starts from a Taylor prediction of the last solved sample), within the joint limits
-  ``Body.q_min``/``q_max``.
+:class:`NumericalIK` solves it for any chain: Newton steps with damped least squares on the analytic
+Jacobian (:func:`serialdyn.jacobians.jacobian_columns`), continued along the path (each block of
+samples starts from a Taylor prediction of the last solved sample), within the joint limits
+``Body.q_min``/``q_max``. A robot type may offer a closed form for some points, with the same result
+objects (:attr:`serialdyn.robots.Capabilities.closed_form_ik`, such as eq. 9 of the seed paper).
 
 Rates and accelerations are never differenced: ``dq = J^+ v`` and ``ddq = J^+ (a - dJ/dt dq)``,
 where ``dJ/dt dq`` is the point's acceleration at ``ddq = 0`` from the kinematic recursion.
 
 The task is the position of the point (3 rows) or, when an orientation is requested, the position
 and the orientation of its body (6 rows). A joint that cannot move the point (one beyond its body,
-or the revolute joint of its own body when the point is on that axis, as O3 of the TTR robot) is
-left out and keeps its initial value. When more joints than task rows remain, the redundancy is
+or the revolute joint of its own body when the point is on that axis) is left out and keeps its
+initial value. When more joints than task rows remain, the redundancy is
 resolved by holding the null-space coordinates of the first sample fixed: ``Z^T (q - q_0) = 0``
 with ``Z`` a constant basis of the null space of ``J(q_0)``. This makes ``q(t)`` a function of
 the path alone, so that ``q``, ``dq`` and ``ddq`` stay derivatives of one another.
@@ -576,74 +572,6 @@ class NumericalIK:
         return Motion(target.t, q, dq, ddq)
 
 
-def ttr_inverse_kinematics(params, target: PointTarget, robot: Robot | None = None) -> IKSolution:
-    """The seed paper's closed form, eq. (9): ``lambda10 = x30``, ``lambda21 = y30 - l2``, for the
-    path of O3 in ``target`` (which must stay at the height ``z30 = l1``); ``phi32 = 0``, to which the
-    weave is added. Rates and accelerations follow by differentiating eq. (9): the joint rates are
-    the path's ``x`` and ``y`` rates.
-    """
-    from serialdyn.robots.ttr import ttr_robot
-
-    robot = robot or ttr_robot(params)
-    t = np.asarray(target.t, dtype=float)
-    pos, vel, acc = target.position, target.velocity, target.acceleration
-    scale = _length_scale(robot, target)
-    tol = IK_RTOL * scale
-    point = BodyPoint("O3", 2, np.zeros(3))
-    off = np.maximum.reduce([np.abs(pos[:, 2] - params.l1) / scale,
-                             np.abs(vel[:, 2]) / max(float(np.abs(vel).max()), tol),
-                             np.abs(acc[:, 2]) / max(float(np.abs(acc).max()), tol)])
-    n = t.shape[0]
-    q = np.column_stack([pos[:, 0], pos[:, 1] - params.l2, np.zeros(n)])
-    dq = np.column_stack([vel[:, 0], vel[:, 1], np.zeros(n)])
-    ddq = np.column_stack([acc[:, 0], acc[:, 1], np.zeros(n)])
-    active = (0, 1)
-    jac = task_jacobian(robot, point, q, active, False)
-    ratio, manip = _conditioning(jac)
-    resid = np.abs(pos[:, 2] - params.l1)
-    bad = np.flatnonzero(off > 1e-9)
-    vio = _limit_violation(robot, q, 0.0)
-    first = []
-    if bad.size:
-        k = int(bad[0])
-        first.append((k, "unreachable", f"O3 moves only in the plane z = l1 = {params.l1:g} m (eq. 9); the path "
-                                        f"is at z = {pos[k, 2]:.6g} m (or leaves the plane)"))
-    if vio is not None:
-        first.append((vio[0], "joint limit", vio[2]))
-    if first:
-        k, reason, msg = min(first)
-        partial = None
-        if k > 0:
-            partial = IKSolution(Motion(t[:k], q[:k], dq[:k], ddq[:k]), point, active, resid[:k], ratio[:k],
-                                 manip[:k], "closed form (eq. 9, partial)")
-        raise IKError(reason, f"t = {t[k]:.6g} s, target {_fmt(pos[k])}: {msg}", float(t[k]), pos[k], k, partial)
-    return IKSolution(Motion(t, q, dq, ddq), point, active, resid, ratio, manip, "closed form (eq. 9)")
-
-
-def ttr_geometry(robot: Robot):
-    """The TTR parameters of a robot built as :func:`serialdyn.robots.ttr.ttr_robot` (whatever its
-    source: built in, or read from a description), with ``l1`` and ``l2`` read from its offsets and
-    the other parameters at their defaults; None for any other chain. Eq. (9) needs only ``l1, l2``.
-    """
-    from serialdyn.robots.ttr import A1, A2, ParameterError, TTRParameters
-
-    b = robot.bodies
-    kinds = (JointType.PRISMATIC, JointType.PRISMATIC, JointType.REVOLUTE)
-    if len(b) != 3 or tuple(x.joint for x in b) != kinds:
-        return None
-    def close(a, e) -> bool:
-        return np.allclose(a, e, rtol=0.0, atol=1e-12)
-
-    if not (close(b[0].rotation, A1) and close(b[1].rotation, A1 @ A2) and close(b[2].rotation, np.eye(3))):
-        return None
-    if not (close(b[0].offset, 0.0) and close(b[1].offset[1:], 0.0) and close(b[2].offset[:2], 0.0)):
-        return None
-    try:
-        return TTRParameters(l1=-float(b[1].offset[0]), l2=float(b[2].offset[2]))
-    except ParameterError:
-        return None
-
-
 def add_joint_weave(motion: Motion, joint: int, weave: ScalarLaw) -> Motion:
     """``motion`` with ``weave`` (value, rate, acceleration over its samples) added to one joint."""
     q, dq, ddq = motion.q.copy(), motion.dq.copy(), motion.ddq.copy()
@@ -655,5 +583,5 @@ def add_joint_weave(motion: Motion, joint: int, weave: ScalarLaw) -> Motion:
 
 __all__ = [
     "IKError", "IKSolution", "NumericalIK", "PointTarget", "active_joints", "add_joint_weave", "check_limits",
-    "resolve_point", "rotation_vector", "task_jacobian", "ttr_geometry", "ttr_inverse_kinematics",
+    "resolve_point", "rotation_vector", "task_jacobian",
 ]

@@ -38,7 +38,6 @@ from serialdyn.dynamics.virtual_powers import virtual_powers_components
 from serialdyn.jacobians import jacobian_columns
 from serialdyn.kinematics import ChainState, PointState, chain_state, point_state
 from serialdyn.model import JointType, Robot
-from serialdyn.robots.ttr import A1, A2, FORCE_NAMES, JOINT_NAMES, TTRParameters
 
 SYMBOLIC_TRIG = SimpleNamespace(sin=sympy.sin, cos=sympy.cos)
 """The functions the recursion needs, for SymPy expressions."""
@@ -121,7 +120,7 @@ class SymbolicModel:
     joint_names : tuple of str
         Names of the joints of the numeric robot, in order.
     force_names : tuple of str
-        Names of the actuator forces (``f10, f21, m32`` for the TTR robot, ``Q1 .. Qn`` otherwise).
+        Names of the actuator forces (``Q1 .. Qn`` unless the robot's type names them).
     parameters : tuple of Parameter
         The parameters that are symbols; every other constant is a number.
     points : dict
@@ -292,7 +291,7 @@ def symbolic_model(robot: Robot, symbols: str | Iterable[str] = "none") -> Symbo
     SymbolicModel
     """
     table = _robot_parameters(robot)
-    chosen = _choose(symbols, table, PARAMETER_GROUPS)
+    chosen = choose_parameters(symbols, table, PARAMETER_GROUPS)
     syms = {name: sympy.Symbol(name) for name in chosen}
 
     def value(name: str, number: float):
@@ -371,7 +370,9 @@ def _group_of(name: str) -> str:
     return "gravity"
 
 
-def _choose(symbols: str | Iterable[str], table: Mapping[str, Any], groups: Sequence[str]) -> list[str]:
+def choose_parameters(symbols: str | Iterable[str], table: Mapping[str, Any], groups: Sequence[str] = ()) -> list[str]:
+    """The names of ``table`` that ``symbols`` selects (``"all"``, ``"none"``, group names or parameter
+    names), in the table's order; :class:`SymbolError` lists the valid ones for an unknown name."""
     items = [symbols] if isinstance(symbols, str) else list(symbols)
     chosen: list[str] = []
     for item in items:
@@ -389,77 +390,39 @@ def _choose(symbols: str | Iterable[str], table: Mapping[str, Any], groups: Sequ
     return [n for n in table if n in set(chosen)]
 
 
-# --- the TTR robot in the paper's names --------------------------------------------------------
-
-TTR_DYNAMIC = ("l1", "l2", "l3", "m1", "m2", "m3", "J3", "g")
-"""Parameters of the TTR robot that enter its dynamics."""
-
-TTR_MOTION = ("r", "T", "nu", "phi_star")
-"""Parameters of the paper's weld motion (eq. 8-9 and the weaving law)."""
-
-_TTR_UNITS = {"l1": "m", "l2": "m", "l3": "m", "m1": "kg", "m2": "kg", "m3": "kg", "J3": "kg m^2",
-              "g": "m/s^2", "r": "m", "T": "s", "nu": "1/s", "phi_star": "rad"}
-_TTR_MEANING = {
-    "l1": "height of the bent bar (body 1)",
-    "l2": "length O2 O3 of the slide (body 2)",
-    "l3": "length O3 G of the electrode arm (body 3)",
-    "m1": "mass of the bent bar (body 1)",
-    "m2": "mass of the slide (body 2)",
-    "m3": "mass of the electrode arm (body 3)",
-    "J3": "inertia of the arm about its joint axis O3 z3",
-    "g": "acceleration of gravity",
-    "r": "semi-axis of the elliptic seam along x0 (2r along y0)",
-    "T": "time of a full ellipse",
-    "nu": "weaving frequency",
-    "phi_star": "weaving amplitude phi32*",
-}
-_TTR_LATEX = {"l1": "l_{1}", "l2": "l_{2}", "l3": "l_{3}", "m1": "m_{1}", "m2": "m_{2}", "m3": "m_{3}",
-              "J3": "J_{3}", "g": "g", "r": "r", "T": "T", "nu": r"\nu", "phi_star": r"\varphi_{32}^{*}"}
-
-
-def ttr_symbols(names: Iterable[str] = TTR_DYNAMIC + TTR_MOTION) -> dict[str, sympy.Symbol]:
-    """The paper's symbols for the TTR parameters, by name (``phi_star`` is phi32*)."""
-    return {n: sympy.Symbol(n) for n in names}
-
-
-def ttr_symbolic_model(params: TTRParameters | None = None, symbols: str | Iterable[str] = "all") -> SymbolicModel:
-    """The TTR robot of :func:`serialdyn.robots.ttr.ttr_robot` with the paper's parameter names.
-
-    The bodies are those of ``ttr_robot`` (the same constant rotations ``a_1``, ``a_2`` of eq. 2,
-    the offsets ``[-l1, 0, 0]`` and ``[0, 0, l2]``, the arm's centre ``r3C = r3G / 2`` and inertia
-    ``diag(J3, 0, J3)`` about O3, eq. 21), with each named parameter a symbol or its value.
+def table_model(name: str, bodies: Sequence[Any], gravity: Sequence[Any], force_names: Sequence[str],
+                parameters: Sequence[Parameter], points: Mapping[str, tuple[int, Sequence[Any]]],
+                latex_names: Mapping[sympy.Symbol, str]) -> SymbolicModel:
+    """A symbolic model from a body table whose constants are numbers or SymPy expressions.
 
     Parameters
     ----------
-    params : TTRParameters, optional
-        Values of the parameters that stay numbers (and of every parameter in ``values()``).
-    symbols : str or iterable of str
-        ``"all"``, ``"none"`` or names among ``l1 l2 l3 m1 m2 m3 J3 g``.
+    name : str
+    bodies : sequence
+        Objects with the attributes of :class:`serialdyn.model.Body` that the recursion reads:
+        ``name, joint, rotation`` (3x3), ``offset`` (3), ``mass, com`` (3), ``inertia`` (3x3, about
+        O_k), ``joint_name``; the joint names become the joint symbols (``d`` and ``dd`` prefixed
+        for rates and accelerations).
+    gravity : sequence of 3
+        Gravity in T0, m/s^2.
+    force_names : sequence of str
+        Names of the actuator forces, one per body.
+    parameters : sequence of Parameter
+        The parameters that are symbols in the table.
+    points : mapping
+        Named body points: name -> (0-based body index, position in the body frame).
+    latex_names : mapping
+        LaTeX of the parameter symbols.
     """
-    p = params or TTRParameters()
-    table = {n: (getattr(p, n), _TTR_UNITS[n], _TTR_MEANING[n]) for n in TTR_DYNAMIC}
-    chosen = _choose(symbols, table, ())
-    syms = ttr_symbols(chosen)
-    v = {n: syms.get(n, getattr(p, n)) for n in TTR_DYNAMIC}
-    zero3 = [0, 0, 0]
-    bodies = (
-        SymbolicBody("bar", JointType.PRISMATIC, _matrix(A1), _vector(zero3), _plain(v["m1"]), _vector(zero3),
-                     _matrix([zero3] * 3), JOINT_NAMES[0]),
-        SymbolicBody("slide", JointType.PRISMATIC, _matrix(A1 @ A2), _vector([-_plain(v["l1"]), 0, 0]),
-                     _plain(v["m2"]), _vector(zero3), _matrix([zero3] * 3), JOINT_NAMES[1]),
-        SymbolicBody("arm", JointType.REVOLUTE, _matrix(np.eye(3)), _vector([0, 0, _plain(v["l2"])]), _plain(v["m3"]),
-                     _vector([0, -_plain(v["l3"]) / 2, 0]),
-                     _matrix([[v["J3"], 0, 0], [0, 0, 0], [0, 0, v["J3"]]]), JOINT_NAMES[2]),
-    )
-    q, dq, ddq = _joint_symbols(JOINT_NAMES)
-    latex = _joint_latex(JOINT_NAMES, q, dq, ddq)
-    latex.update({s: _TTR_LATEX[n] for n, s in syms.items()})
-    params_out = tuple(Parameter(syms[n], float(getattr(p, n)), _TTR_UNITS[n], _TTR_MEANING[n]) for n in chosen)
-    gravity = (0, 0, -_plain(v["g"]))
-    l3 = _plain(v["l3"])
-    points = {"G": (2, (0, -l3, 0)), "C": (2, (0, -l3 / 2, 0))}
-    return SymbolicModel("ttr", bodies, gravity, q, dq, ddq, JOINT_NAMES, FORCE_NAMES, params_out, points, latex,
-                         _joint_plain(JOINT_NAMES, q, dq, ddq))
+    rows = tuple(SymbolicBody(b.name, JointType(b.joint), _matrix(b.rotation), _vector(b.offset), _plain(b.mass),
+                              _vector(b.com), _matrix(b.inertia), b.joint_name) for b in bodies)
+    joint_names = tuple(b.joint_name for b in rows)
+    q, dq, ddq = _joint_symbols(joint_names)
+    latex = _joint_latex(joint_names, q, dq, ddq)
+    latex.update(latex_names)
+    pts = {k: (body, _vector(pos)) for k, (body, pos) in points.items()}
+    return SymbolicModel(name, rows, _vector(gravity), q, dq, ddq, joint_names, tuple(force_names), tuple(parameters),
+                         pts, latex, _joint_plain(joint_names, q, dq, ddq))
 
 
 @dataclass(frozen=True)
@@ -476,12 +439,15 @@ class MotionLaw:
         The motion's parameters that are symbols.
     latex_names : dict
         LaTeX for these symbols and for t.
+    plain_names : dict
+        Plain-text names of the symbols that need one (others use :func:`plain_name`).
     """
 
     t: sympy.Symbol
     q: tuple[sympy.Expr, ...]
     parameters: tuple[Parameter, ...] = ()
     latex_names: dict[sympy.Symbol, str] = field(default_factory=dict)
+    plain_names: dict[sympy.Symbol, str] = field(default_factory=dict)
 
     @cached_property
     def dq(self) -> tuple[sympy.Expr, ...]:
@@ -492,33 +458,7 @@ class MotionLaw:
         return tuple(sympy.diff(x, self.t) for x in self.dq)
 
 
-def ttr_motion_law(params: TTRParameters | None = None, symbols: str | Iterable[str] = "all",
-                   weaving: bool = True) -> MotionLaw:
-    """The paper's weld motion in closed form of t: eq. (8) (erratum 1, ``cos(2 pi t / T)``),
-    the inverse kinematics of eq. (9) and the weaving law ``phi32 = phi32* (1 - cos 2 pi nu t)``:
-
-    ``lambda10 = r sin(2 pi t / T)``, ``lambda21 = 2 r (1 - cos(2 pi t / T))``.
-
-    ``symbols`` is ``"all"``, ``"none"`` or names among ``r T nu phi_star``; the others take
-    their values from ``params``. With ``weaving=False`` the electrode stays at ``phi32 = 0``.
-    """
-    p = params or TTRParameters()
-    table = {n: (getattr(p, n), _TTR_UNITS[n], _TTR_MEANING[n]) for n in TTR_MOTION}
-    chosen = _choose(symbols, table, ())
-    syms = ttr_symbols(chosen)
-    v = {n: syms.get(n, _exact(getattr(p, n))) for n in TTR_MOTION}
-    t = sympy.Symbol("t")
-    wt = 2 * sympy.pi * t / v["T"]
-    lam10 = v["r"] * sympy.sin(wt)
-    lam21 = 2 * v["r"] * (1 - sympy.cos(wt))
-    phi = v["phi_star"] * (1 - sympy.cos(2 * sympy.pi * v["nu"] * t)) if weaving else sympy.Integer(0)
-    params_out = tuple(Parameter(syms[n], float(getattr(p, n)), _TTR_UNITS[n], _TTR_MEANING[n]) for n in chosen)
-    latex = {s: _TTR_LATEX[n] for n, s in syms.items()}
-    latex[t] = "t"
-    return MotionLaw(t, (lam10, lam21, phi), params_out, latex)
-
-
-def _exact(x: float):
+def exact_number(x: float):
     """A parameter value as an exact number when it is a short decimal (32 s, 0.5 1/s), so that
     the printed motion reads as the paper's; otherwise the float itself."""
     f = float(x)
@@ -695,7 +635,8 @@ def motion_forms(model: SymbolicModel, law: MotionLaw, forms: ClosedForms | None
     latex = {**model.latex_names, **law.latex_names}
     names = [f"{n}(t)" for n in model.force_names]
     heads = [f"{_force_latex(n)}(t)" for n in model.force_names]
-    return closed_forms(exprs, names, heads, params, (), latex, model.plain_names, trig=False, **kw)
+    plain = {**model.plain_names, **law.plain_names}
+    return closed_forms(exprs, names, heads, params, (), latex, plain, trig=False, **kw)
 
 
 # --- output ------------------------------------------------------------------------------------
@@ -777,7 +718,7 @@ def _py_name(name: str) -> str:
     return name.replace("(t)", "_t")
 
 
-_PLAIN_GREEK = {"lambda": "λ", "phi_star": "φ32_star", "phi": "φ", "nu": "ν", "theta": "θ"}
+_PLAIN_GREEK = {"lambda": "λ", "phi": "φ", "nu": "ν", "theta": "θ"}
 
 
 def plain_name(name: str) -> str:

@@ -7,6 +7,7 @@ import argparse
 from serialdyn.cli import CommandError
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.model import Robot
+from serialdyn.robots import capabilities
 
 DEFAULT_DIGITS = 6
 """Significant digits of the numbers printed in closed forms (the kernels keep full precision)."""
@@ -16,54 +17,6 @@ def _symbol_list(text: str | None) -> list[str] | None:
     if text is None:
         return None
     return [s.strip() for s in text.split(",") if s.strip()]
-
-
-def ttr_document(fmt: str = "markdown", symbols: list[str] | None = None, digits: int | None = DEFAULT_DIGITS,
-                 params=None) -> str:
-    """The TTR robot's closed forms in the paper's notation: in the joint variables, and along the
-    paper's motion as functions of t."""
-    from serialdyn import symbolic as S
-
-    if symbols is None:
-        dyn, mot = "all", "all"
-    else:
-        valid = set(S.TTR_DYNAMIC) | set(S.TTR_MOTION) | {"all", "none"}
-        unknown = [s for s in symbols if s not in valid]
-        if unknown:
-            raise CommandError(f"unknown TTR parameter {', '.join(unknown)}; valid: all, none, "
-                               f"{', '.join(S.TTR_DYNAMIC + S.TTR_MOTION)}")
-        dyn = [s for s in symbols if s in S.TTR_DYNAMIC or s in ("all", "none")]
-        mot = [s for s in symbols if s in S.TTR_MOTION or s in ("all", "none")]
-    model = S.ttr_symbolic_model(params, dyn)
-    law = S.ttr_motion_law(params, mot)
-    forms = S.model_forms(model)
-    along = S.motion_forms(model, law, forms)
-    titles = ("TTR robot: actuator forces, eq. (20)-(21)", "TTR robot: actuator forces along the paper's motion")
-    if fmt == "latex":
-        return S.format_latex(list(zip(titles, (forms, along), strict=True)), digits)
-    if fmt == "python":
-        return S.format_python(list(zip(titles, (forms, along), strict=True)), digits)
-    names = {**model.latex_names, **law.latex_names}
-    motion_law = S.ClosedForms(tuple(f"{S.plain_name(n)}(t)" for n in model.joint_names),
-                               tuple(f"{model.latex_names[s]}(t)" for s in model.q), law.q, (), (True,) * 3, names,
-                               model.plain_names)
-    variables = [(model.latex_names[model.q[0]], "bar (body 1), prismatic along O1 z1 = x0", "m"),
-                 (model.latex_names[model.q[1]], "slide (body 2), prismatic along O2 z2 = y0", "m"),
-                 (model.latex_names[model.q[2]], "electrode arm (body 3), revolute about O3 z3 (parallel to y0)",
-                  "rad")]
-    intro = ("Closed forms of the actuator forces of the TTR welding robot (Staicu, Popescu, Cretu), derived by "
-             "running the recursive matrix method (eq. 3-14) and the principle of virtual powers (eq. 20-21) "
-             "on symbols. f10 and f21 are forces (N) of the pneumatic actuators, m32 the torque (N m) of "
-             "the arm's motor; a positive value drives its joint positive. The inertia J3 is about the "
-             "joint axis O3 z3; the arm's centre of mass is at r3C = r3G / 2 (docs/ttr.md, erratum 5).")
-    sections = [
-        ("Actuator forces", "In the joint variables, their rates and accelerations:", forms),
-        ("The paper's motion", "The seam of eq. (8) (read cos(2πt/T), erratum 1), the inverse kinematics "
-         "of eq. (9) and the weaving law:", motion_law),
-        ("Actuator forces along the motion", "As functions of time t:", along),
-    ]
-    return S.format_markdown("TTR robot: closed-form inverse dynamics", intro,
-                             (*model.parameters, *law.parameters), variables, sections, digits, names)
 
 
 def robot_document(robot: Robot, fmt: str = "markdown", symbols: list[str] | None = None,
@@ -101,10 +54,17 @@ def robot_document(robot: Robot, fmt: str = "markdown", symbols: list[str] | Non
 def run(args: argparse.Namespace) -> int:
     symbols = _symbol_list(args.symbols)
     digits = args.digits if args.digits > 0 else None
-    if args.robot == "ttr":
-        text = ttr_document(args.format, symbols, digits)
+    from serialdyn.symbolic import SymbolError
+
+    robot = robot_from_args(args)
+    offer = capabilities(robot)
+    if offer is not None and offer.symbolic_document is not None:
+        try:
+            text = offer.symbolic_document(args.format, symbols, digits)
+        except SymbolError as exc:
+            raise CommandError(str(exc)) from None
     else:
-        text = robot_document(robot_from_args(args), args.format, symbols, digits)
+        text = robot_document(robot, args.format, symbols, digits)
     print(text, end="")
     return 0
 
@@ -113,7 +73,8 @@ def register(subparsers) -> None:
     p = subparsers.add_parser(
         "symbolic", help="closed-form actuator forces (Markdown, LaTeX or Python)",
         description="Print the actuator forces of a robot in closed form, derived by running the recursion of "
-                    "the seed paper on symbols. For the TTR robot: the paper's parameters and its motion.")
+                    "the seed paper on symbols. A robot type with its own notation (the TTR robot) gives its "
+                    "parameters and its motion.")
     add_robot_arguments(p)
     fmt = p.add_mutually_exclusive_group()
     fmt.add_argument("--markdown", dest="format", action="store_const", const="markdown",

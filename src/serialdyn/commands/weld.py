@@ -37,8 +37,6 @@ from serialdyn.ik import (
     check_limits,
     resolve_point,
     task_jacobian,
-    ttr_geometry,
-    ttr_inverse_kinematics,
 )
 from serialdyn.io import DescriptionError, load_robot
 from serialdyn.io.output import OutputError, check_writable, csv_bytes, write_folder
@@ -50,12 +48,10 @@ from serialdyn.motion.seamfile import SeamFileError, WeldSpec, load_weld
 from serialdyn.motion.seams import plane_of
 from serialdyn.motion.timelaws import Ramp, TravelLaw, sample_times
 from serialdyn.motion.weaving import Pattern, WeaveError, WeaveMode, WeldPath, weld_path
+from serialdyn.robots import Capabilities, capabilities
 from serialdyn.sizing import ActuatorSizing, actuator_sizing
 
 DEFAULT_OUT = Path("out/weld")
-TTR_POINT = "O3"
-"""The TTR robot's seam is the path of O3 (eq. 8-9); the electrode tip G weaves with phi32."""
-
 TCP = "TCP"
 """Name of the tool centre point: the tracked point moved by the seam file's tool ``offset``."""
 
@@ -142,7 +138,7 @@ class WeldRun:
     """Everything ``serialdyn weld`` computes for one weld."""
 
     robot: Robot
-    ttr: bool
+    offer: Capabilities | None
     spec: WeldSpec
     path: WeldPath
     ik: IKSolution
@@ -158,10 +154,11 @@ class WeldRun:
     tip_jacobian: Manipulability
 
 
-def tool_point(robot: Robot, spec: WeldSpec, point: str | None, ttr: bool) -> BodyPoint:
-    """The point that follows the seam: ``point`` (the option), the seam file's, or the default (O3 for
-    the TTR robot, the robot's tip otherwise), moved by the seam file's tool ``offset``."""
-    name = point or spec.tool.point or (TTR_POINT if ttr else None)
+def tool_point(robot: Robot, spec: WeldSpec, point: str | None, offer: Capabilities | None) -> BodyPoint:
+    """The point that follows the seam: ``point`` (the option), the seam file's, or the default (the
+    robot type's seam point, such as O3 of the TTR robot; the robot's tip otherwise), moved by the seam
+    file's tool ``offset``."""
+    name = point or spec.tool.point or (offer.seam_point if offer else None)
     try:
         base = resolve_point(robot, name)
     except ValueError as exc:
@@ -171,18 +168,18 @@ def tool_point(robot: Robot, spec: WeldSpec, point: str | None, ttr: bool) -> Bo
     return BodyPoint(TCP, base.body, base.position + spec.tool.offset)
 
 
-def _solver(robot: Robot, spec: WeldSpec, pt: BodyPoint, ik: str, ttr):
+def _solver(robot: Robot, spec: WeldSpec, pt: BodyPoint, ik: str, offer: Capabilities | None):
     """``(solve(target) -> IKSolution, at(target, guess) -> Motion)`` for this robot and tool."""
     orientation = spec.tool.orientation is not None
-    closed = ttr is not None and pt.body == 2 and not np.any(pt.position) and not orientation and ik != "numerical"
-    if ik == "closed-form" and not closed:
-        raise CommandError("--ik closed-form: the closed form (eq. 9) is for the TTR robot following O3 "
-                           "without a held orientation")
-    if closed:
+    closed = offer.ik_solver(pt, orientation) if offer is not None and ik != "numerical" else None
+    if ik == "closed-form" and closed is None:
+        scope = offer.closed_form_ik_scope if offer else f"robot {robot.name!r} has no closed-form inverse kinematics"
+        raise CommandError(f"--ik closed-form: {scope}")
+    if closed is not None:
         def at(target: PointTarget, guess: np.ndarray) -> Motion:
-            return ttr_inverse_kinematics(ttr, target, robot).motion
+            return closed(target).motion
 
-        return (lambda target: ttr_inverse_kinematics(ttr, target, robot)), at
+        return closed, at
     try:
         solver = NumericalIK(robot, pt, initial=spec.tool.initial, orientation=orientation)
     except ValueError as exc:
@@ -195,7 +192,7 @@ def compute(robot: Robot | str, spec: WeldSpec, point: str | None = None, ik: st
     """Solve a weld for ``robot`` (a Robot, or a description for ``serialdyn.io.load_robot``); raises
     :class:`IKError` where the robot cannot follow it."""
     robot = _robot(robot)
-    ttr = ttr_geometry(robot)
+    offer = capabilities(robot)
     weave = spec.weave
     j_weave = None
     if weave is not None and weave.mode is WeaveMode.JOINT:
@@ -211,8 +208,8 @@ def compute(robot: Robot | str, spec: WeldSpec, point: str | None = None, ik: st
             raise CommandError(f"{spec.source}: {exc}") from None
 
     path = path_at(t)
-    pt = tool_point(robot, spec, point, ttr is not None)
-    solve, at = _solver(robot, spec, pt, ik, ttr)
+    pt = tool_point(robot, spec, point, offer)
+    solve, at = _solver(robot, spec, pt, ik, offer)
     orientation = spec.tool.orientation
 
     def target_of(p: WeldPath) -> PointTarget:
@@ -230,7 +227,7 @@ def compute(robot: Robot | str, spec: WeldSpec, point: str | None = None, ik: st
     cont = _continuity(robot, events, solution.motion, motion, forces, path, path_at, target_of, at, j_weave, method)
     jac = task_jacobian(robot, solution.point, motion.q, solution.active, orientation is not None)
     return WeldRun(
-        robot=robot, ttr=ttr is not None, spec=spec, path=path, ik=solution, weave_joint=j_weave, motion=motion,
+        robot=robot, offer=offer, spec=spec, path=path, ik=solution, weave_joint=j_weave, motion=motion,
         tracked=tracked, tip=tip, forces=forces, sizing=actuator_sizing(forces, motion), continuity=cont,
         limits=joint_limits(robot, motion, forces.Q), task=manipulability(jac, t),
         tip_jacobian=manipulability(point_jacobian_0(robot, motion)[:, :3], t),
@@ -472,10 +469,9 @@ def summary_markdown(run: WeldRun) -> str:
             sing += "; near-singular minima between samples at " + ", ".join(f"t = {_g(x)} s" for x in near)
         lines.append(f"- {label}: smallest manipulability {_g(v_w)} at t = {_g(t_w)} s, smallest "
                      f"sigma_min / sigma_max {_g(float(man.singular.ratio.min()))}{sing}.")
-    if run.ttr and run.tip_jacobian.singular.singular.any():
-        lines.append("- For the TTR robot det J = -l3 sin phi32 (erratum 4 of the paper): the tip's Jacobian is "
-                     "singular wherever the arm hangs vertically (phi32 = 0), as the paper's weave does at the "
-                     "start of every cycle; the closed-form IK follows O3 and is not affected.")
+    note = run.offer.notes.get("tip_singularity") if run.offer else None
+    if note and run.tip_jacobian.singular.singular.any():
+        lines.append(f"- {note}")
     lines += ["", "## Files", "",
               "- `joints.csv`: t, joint values, rates, accelerations (units in the header)",
               f"- `path.csv`: arc length and its rates, the seam point, the target, the tracked point "
