@@ -107,23 +107,24 @@ GOOD_LINE = '[seam]\ntype = "line"\nstart = [0.0, 0.1, 1.0]\nend = [0.1, 0.1, 1.
 GOOD_TIME = '[time]\nspeed = 0.01\nramp_time = 0.5\n'
 
 BAD_FILES = [
-    ('[seam]\ntype = "line"\ncentre = [0, 0, 0]\n' + GOOD_TIME, 3, r"\[seam\] centre: unknown key; expected one of"),
+    ('[seam]\ntype = "line"\ncentre = [0, 0, 0]\n' + GOOD_TIME, 3, r"\[seam\]: centre: unknown key; expected one of"),
     ('title = "x"\n[seam]\ntype = "line"\nstart = [0, 1]\nend = [1, 1, 1]\n' + GOOD_TIME, 4,
-     r"\[seam\] start: expected 3 numbers \[x, y, z\] in m, T0, got \[0, 1\]"),
+     r"\[seam\]: start: expected 3 numbers \[x, y, z\] in m, T0, got \[0, 1\]"),
     (GOOD_LINE, None, r"missing table \[time\]"),
-    (GOOD_LINE + '[time\nspeed = 1\n', 5, r"not valid TOML"),
+    (GOOD_LINE + '[time\nspeed = 1\n', 5, r"invalid TOML"),
     ('[seam]\ntype = "chain"\n[[seam.segment]]\ntype = "line"\nstart = [0, 0, 1]\nend = [0.1, 0, 1]\n'
      '[[seam.segment]]\ntype = "circle"\n' + GOOD_TIME, 8,
-     r"\[seam\.segment\[2\]\] type: expected one of line, arc, ellipse, polyline, spline, got 'circle'"),
+     r"\[seam\.segment\[2\]\]: type: expected one of line, arc, ellipse, polyline, spline, got 'circle'"),
     (GOOD_LINE + GOOD_TIME + '[weave]\npattern = "trapezoidal"\nwidth = 0.004\nfrequency = 1.0\n', 8,
      r"\[weave\]: dwell: a trapezoidal weave dwells at its edges; expected dwell > 0"),
-    (GOOD_LINE + '[time]\nlaw = "paper"\nperiod = 32.0\n', 6, r"\[time\] law: the paper's law \(eq\. 8\) drives"),
-    (GOOD_LINE + '[time]\nspeed = -0.01\n', 6, r"\[time\] speed: expected the travel speed, m/s: a finite number > 0"),
+    (GOOD_LINE + '[time]\nlaw = "paper"\nperiod = 32.0\n', 6, r"\[time\]: law: the paper's law \(eq\. 8\) drives"),
+    (GOOD_LINE + '[time]\nspeed = -0.01\n', 6, r"\[time\]: speed: expected the travel speed, m/s: a finite number > 0"),
     (GOOD_LINE + GOOD_TIME + '[weave]\npattern = "sine"\nwidth = 0.004\nfrequency = 1.0\ncycle = 0.01\n', 8,
      r"\[weave\]: expected exactly one of 'frequency'"),
-    (GOOD_LINE + GOOD_TIME + '[tool]\nx_axis = [0, 0, 1]\n', 9, r"\[tool\] x_axis: expected a direction perpendicular"),
+    (GOOD_LINE + GOOD_TIME + '[tool]\nx_axis = [0, 0, 1]\n', 9,
+     r"\[tool\]: x_axis: expected a direction perpendicular"),
     ('[seam]\ntype = "polyline"\npoints = [\n  [0, 0, 1],\n  [0.1, 0, 1]\n]\nradius = "big"\n' + GOOD_TIME, 7,
-     r"\[seam\] radius: expected the corner radius, m, got 'big'"),
+     r"\[seam\]: radius: expected the corner radius, m, got 'big'"),
 ]
 
 

@@ -1,23 +1,41 @@
-"""Reading TOML descriptions with located errors.
+"""The one TOML reader of serialdyn: every input file in TOML (robot descriptions, seam files, and
+any later scenario or study file) is read through it, and every error names the file, the line
+and the key, with what was expected.
 
-``tomllib`` returns plain dicts without positions; :class:`TomlLines` finds the line of a table
-or key by scanning the text, which is enough to send a user to the right place. :class:`Table`
-reads one table's keys with type checks and reports unknown keys.
+``tomllib`` parses; it returns plain dicts without positions, so :class:`TomlLines` finds the line
+of each table and key by scanning the text, which is enough to send a user to the right place.
+
+Use::
+
+    doc = read_toml("cell.toml")                 # or parse_toml(text, "cell.toml")
+    top = doc.root                               # the top-level table
+    speed = top.number("speed", "the travel speed, m/s", minimum=0.0, strict=True)
+    for body in doc.tables("body", "body"):      # [[body]] tables, named "body 1", "body 2", ...
+        mass = body.get("mass", number, required=True)
+        body.finish()                            # unknown keys are errors
+    top.finish()
+
+Every getter raises ``doc.error_type`` (a subclass of :class:`serialdyn.io.errors.InputError`,
+chosen by the caller: :class:`~serialdyn.io.errors.DescriptionError` by default) with the message
+``FILE:LINE: ELEMENT: KEY: WHAT``. Converters such as :func:`number`, :func:`vec3` and
+:func:`rotation` take ``(value, err)`` and raise ``err(what)``; :meth:`Table.get` passes them an
+``err`` located at the key.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import re
 import tomllib
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from serialdyn.io._geometry import ROTATIONS, cos_sin_degrees
-from serialdyn.io.errors import DescriptionError
+from serialdyn.io.errors import DescriptionError, InputError
 from serialdyn.model import inertia_about_origin
 
 Path_ = tuple[str | int, ...]
@@ -120,11 +138,43 @@ class TomlLines:
         return None
 
 
-class Source:
-    """A parsed TOML file: its data and where its keys are."""
+def read_toml(path: str | os.PathLike, error_type: type[InputError] = DescriptionError) -> Document:
+    """Read and parse a TOML file; a missing, unreadable or malformed file raises ``error_type``."""
+    text_path = os.fspath(path)
+    try:
+        text = Path(text_path).read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise error_type("no such file", file=text_path) from None
+    except UnicodeDecodeError as exc:
+        raise error_type(f"not UTF-8 text (byte {exc.start})", file=text_path) from None
+    except OSError as exc:
+        raise error_type(f"cannot read: {exc.strerror}", file=text_path) from None
+    return Document(text_path, text, error_type)
 
-    def __init__(self, path: str | Path, text: str):
-        self.path = path
+
+def parse_toml(text: str, source: str | os.PathLike = "<text>",
+               error_type: type[InputError] = DescriptionError) -> Document:
+    """Parse TOML text; errors name ``source`` as the file."""
+    return Document(source, text, error_type)
+
+
+class Document:
+    """A parsed TOML file: its data, where its keys are, and the errors that point there.
+
+    Attributes
+    ----------
+    path : str
+        The file, as given (used in every error).
+    data : dict
+        What ``tomllib`` parsed.
+    lines : TomlLines
+    error_type : type
+        The :class:`~serialdyn.io.errors.InputError` subclass raised for this file.
+    """
+
+    def __init__(self, path: str | os.PathLike, text: str, error_type: type[InputError] = DescriptionError):
+        self.path = os.fspath(path)
+        self.error_type = error_type
         try:
             self.data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
@@ -132,30 +182,57 @@ class Source:
             found = _TOML_POSITION.search(message)
             line = int(found.group(1)) if found else None
             what = _TOML_POSITION.sub("", message).strip()
-            raise DescriptionError(f"invalid TOML: {what}", file=path, line=line) from None
+            raise error_type(f"invalid TOML: {what}", file=self.path, line=line) from None
         self.lines = TomlLines(text)
 
-    def error(self, path: Path_, element: str | None, what: str) -> DescriptionError:
-        return DescriptionError(what, file=self.path, line=self.lines.line(path), element=element)
+    def error(self, path: Path_, element: str | None, what: str) -> InputError:
+        """An error at the table or key ``path`` (``("body", 2, "mass")``) or the nearest enclosing one."""
+        return self.error_type(what, file=self.path, line=self.lines.line(path), element=element)
+
+    @property
+    def root(self) -> Table:
+        """The top-level table (its errors name the key alone)."""
+        return Table(self, self.data, (), None)
+
+    def table(self, key: str, element: str | None = None) -> Table | None:
+        """The top-level table ``[key]`` (None when absent), named ``element`` (default ``[key]``)."""
+        return self.root.subtable(key, element)
+
+    def tables(self, key: str, element: str, required: bool = False) -> list[Table]:
+        """The tables of ``[[key]]``, each named ``element N`` (see :func:`array_of_tables`)."""
+        return array_of_tables(self, self.data, key, element, required)
+
+
+_MISSING = object()
 
 
 class Table:
-    """Typed access to one TOML table; :meth:`finish` rejects the keys nobody asked for."""
+    """Typed access to one TOML table, with errors located at its keys.
 
-    def __init__(self, source: Source, data: Any, path: Path_, element: str | None):
+    :meth:`get` reads a key through a converter; :meth:`number`, :meth:`vec3`, :meth:`string` and
+    :meth:`points` read with a description of what is expected (``"the travel speed, m/s"``).
+    :meth:`finish` rejects the keys nobody asked for, :meth:`check_keys` the keys not in a list.
+    :meth:`override` replaces a value by one from elsewhere (a command-line option), whose errors
+    then name that origin instead of the file.
+    """
+
+    def __init__(self, source: Document, data: Any, path: Path_, element: str | None):
         self.source = source
         self.path = path
         self.element = element
         if not isinstance(data, dict):
             raise source.error(path, element, f"expected a table, got {_describe(data)}")
-        self.data = data
+        self.data = dict(data)
         self._known: list[str] = []
+        self._origin: dict[str, str] = {}
 
-    def error(self, key: str | None, what: str) -> DescriptionError:
+    def error(self, key: str | None, what: str) -> InputError:
         """An error located at ``key`` (or at the table) whose message starts with the key."""
+        if key is not None and key in self._origin:
+            return self.source.error_type(what, element=self._origin[key])
         return self.error_at(key, what if key is None else f"{key}: {what}")
 
-    def error_at(self, key: str | None, what: str) -> DescriptionError:
+    def error_at(self, key: str | None, what: str) -> InputError:
         """An error located at ``key`` if the table has it, else at the table itself."""
         path = self.path if key is None or key not in self.data else (*self.path, key)
         return self.source.error(path, self.element, what)
@@ -164,20 +241,138 @@ class Table:
         self._known.append(key)
         return key in self.data
 
-    def get(self, key: str, convert: Callable[[Any, Callable[[str], DescriptionError]], Any], default: Any = None,
-            required: bool = False) -> Any:
+    def get(self, key: str, convert: Callable[[Any, Callable[[str], InputError]], Any] | None = None,
+            default: Any = None, required: bool = False) -> Any:
+        """The value of ``key`` through ``convert(value, err)`` (the raw value without one)."""
         self._known.append(key)
         if key not in self.data:
             if required:
                 raise self.error(None, f"missing key {key!r}")
             return default
-        return convert(self.data[key], lambda what: self.error(key, what))
+        value = self.data[key]
+        return value if convert is None else convert(value, lambda what: self.error(key, what))
+
+    def override(self, key: str, value: Any, origin: str) -> None:
+        """Replace ``key`` by ``value`` (None removes it), given by ``origin`` (``--speed``)."""
+        if value is None:
+            self.data.pop(key, None)
+            self._origin.pop(key, None)
+        else:
+            self.data[key] = value
+            self._origin[key] = origin
 
     def finish(self) -> None:
         unknown = [k for k in self.data if k not in self._known]
         if unknown:
             valid = ", ".join(dict.fromkeys(self._known))
             raise self.error(unknown[0], f"unknown key; expected one of: {valid}")
+
+    def check_keys(self, allowed: Iterable[str]) -> None:
+        """Reject the keys not in ``allowed`` (and count those as asked for)."""
+        allowed = list(allowed)
+        self._known.extend(allowed)
+        for key in self.data:
+            if key not in allowed:
+                raise self.error(key, f"unknown key; expected one of: {', '.join(sorted(allowed))}")
+
+    def _required(self, key: str, what: str, default: Any) -> bool:
+        """Whether ``key`` is there; raises for a missing key without default."""
+        self._known.append(key)
+        if key in self.data:
+            return True
+        if default is _MISSING:
+            raise self.error(None, f"missing key {key!r}: expected {what}")
+        return False
+
+    def number(self, key: str, what: str = "a number", default: Any = _MISSING, minimum: float | None = None,
+               strict: bool = False) -> float | None:
+        """A finite number (``> minimum`` when ``strict``, else ``>= minimum``); ``default`` when absent
+        (None allowed: an optional key)."""
+        if not self._required(key, what, default):
+            return None if default is None else float(default)
+        value = self.data[key]
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(key, f"expected {what}, got {value!r}")
+        x = float(value)
+        if not math.isfinite(x) or (minimum is not None and (x <= minimum if strict else x < minimum)):
+            bound = "" if minimum is None else f" {'>' if strict else '>='} {minimum:g}"
+            raise self.error(key, f"expected {what}: a finite number{bound}, got {value!r}")
+        return x
+
+    def vec3(self, key: str, what: str = "3 numbers [x, y, z]", default: Any = _MISSING) -> np.ndarray | None:
+        """Three finite numbers; ``default`` when absent."""
+        if not self._required(key, what, default):
+            return default
+        value = self.data[key]
+        if (not isinstance(value, list) or len(value) != 3
+                or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)
+                or not all(math.isfinite(float(v)) for v in value)):
+            raise self.error(key, f"expected {what}, got {value!r}")
+        return np.array(value, dtype=float)
+
+    def points(self, key: str, minimum: int, what: str = "points [x, y, z] in m") -> np.ndarray:
+        """A list of at least ``minimum`` points of 3 numbers, shape (k, 3)."""
+        self._required(key, f"a list of at least {minimum} {what}", _MISSING)
+        value = self.data[key]
+        if not isinstance(value, list) or len(value) < minimum:
+            raise self.error(key, f"expected a list of at least {minimum} {what}, got {value!r}")
+        for i, p in enumerate(value):
+            if (not isinstance(p, list) or len(p) != 3
+                    or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in p)
+                    or not all(math.isfinite(float(v)) for v in p)):
+                raise self.error(key, f"point {i + 1}: expected [x, y, z] in m, got {p!r}")
+        return np.array(value, dtype=float)
+
+    def string(self, key: str, choices: Sequence[str] | None = None, default: Any = _MISSING) -> str | None:
+        """A string (one of ``choices`` when given); ``default`` when absent."""
+        what = "one of " + ", ".join(choices) if choices else "a non-empty string"
+        if not self._required(key, what, default):
+            return default
+        value = self.data[key]
+        if not isinstance(value, str) or (choices and value not in choices) or not value:
+            raise self.error(key, f"expected {what}, got {value!r}")
+        return value
+
+    def subtable(self, key: str, element: str | None = None) -> Table | None:
+        """The table at ``key`` (None when absent), named ``element`` (default ``[dotted.path]``)."""
+        self._known.append(key)
+        path = (*self.path, key)
+        name = element or f"[{table_name(path)}]"
+        if key not in self.data:
+            return None
+        if not isinstance(self.data[key], dict):
+            raise self.error(key, f"expected a table {name}, got {_describe(self.data[key])}")
+        return Table(self.source, self.data[key], path, name)
+
+    def empty(self, key: str, element: str | None = None) -> Table:
+        """An empty table at ``key``, for values given elsewhere (:meth:`override`)."""
+        path = (*self.path, key)
+        return Table(self.source, {}, path, element or f"[{table_name(path)}]")
+
+    def tables(self, key: str, required: bool = True) -> list[Table]:
+        """The tables of an array of tables ``key``, each named ``[dotted.key[N]]``."""
+        self._known.append(key)
+        name = table_name((*self.path, key))
+        if key not in self.data:
+            if required:
+                raise self.error(None, f"missing key {key!r}: expected [[{name}]] tables")
+            return []
+        value = self.data[key]
+        if not isinstance(value, list) or not value or not all(isinstance(v, dict) for v in value):
+            raise self.error(key, f"expected [[{name}]] tables, one or more")
+        return [Table(self.source, v, (*self.path, key, i), f"[{table_name((*self.path, key, i))}]")
+                for i, v in enumerate(value)]
+
+
+def table_name(path: Path_) -> str:
+    """``("seam", "segment", 1)`` -> ``seam.segment[2]`` (1-based, as a user counts)."""
+    parts: list[str] = []
+    for p in path:
+        if isinstance(p, int):
+            parts[-1] += f"[{p + 1}]"
+        else:
+            parts.append(str(p))
+    return ".".join(parts)
 
 
 def _describe(value: Any) -> str:
@@ -192,7 +387,7 @@ def _describe(value: Any) -> str:
     return repr(value)
 
 
-Err = Callable[[str], DescriptionError]
+Err = Callable[[str], InputError]
 
 
 def number(value: Any, err: Err) -> float:
@@ -288,7 +483,7 @@ def read_inertia(table: Table, mass: float, com: np.ndarray) -> tuple[np.ndarray
         None if about_com is None else "inertia_com")
 
 
-def array_of_tables(source: Source, data: dict, key: str, element: str, required: bool = True) -> list[Table]:
+def array_of_tables(source: Document, data: dict, key: str, element: str, required: bool = True) -> list[Table]:
     """The tables of ``[[key]]``, each named ``element N``."""
     if key not in data:
         if required:

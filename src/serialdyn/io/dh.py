@@ -113,7 +113,7 @@ def _to_radians(unit: str) -> float:
 # TOML
 
 
-def load_dh_toml(path: str | Path, source: T.Source) -> Robot:
+def load_dh_toml(path: str | Path, source: T.Document) -> Robot:
     """A DH table in TOML: top-level ``convention``, ``angles`` and ``[[link]]`` rows."""
     top = T.Table(source, source.data, (), None)
     name = top.get("name", T.string, default=Path(path).stem)

@@ -1,15 +1,17 @@
-"""The one error type of the description loaders: a malformed input file, located."""
+"""The located input errors: a file that cannot be used, with where and what was expected."""
 
 from __future__ import annotations
 
 import os
 
 
-class DescriptionError(ValueError):
-    """A robot description or data file that cannot be used, with where and what was expected.
+class InputError(ValueError):
+    """An input file (or option) that cannot be used, with where and what was expected.
 
     The message reads ``FILE:LINE: ELEMENT: WHAT`` (the parts that are known), as a compiler
-    reports an error, so that an editor can jump to it.
+    reports an error, so that an editor can jump to it. Every reader of input files raises a
+    subclass of it: :class:`DescriptionError` for robot descriptions and data files,
+    :class:`serialdyn.motion.seamfile.SeamFileError` for seam files.
 
     Attributes
     ----------
@@ -18,9 +20,11 @@ class DescriptionError(ValueError):
     line : int or None
         1-based line of the offending key, table, row or XML element, when known.
     element : str or None
-        The element: ``body 3 ('arm')``, ``joint 'elbow_joint'``, ``column 'dq2'``, ...
+        The element: ``body 3 ('arm')``, ``[seam]``, ``joint 'elbow_joint'``, ``column 'dq2'``, or
+        the command-line option that gave the value (``--speed``).
     what : str
-        What is wrong and what was expected.
+        What is wrong and what was expected (after the key, when there is one: ``mass: expected a
+        number, got the string 'heavy'``).
     """
 
     def __init__(self, what: str, *, file: str | os.PathLike | None = None, line: int | None = None,
@@ -29,8 +33,12 @@ class DescriptionError(ValueError):
         self.file = None if file is None else os.fspath(file)
         self.line = line
         self.element = element
-        where = self.file or "<description>"
-        if line is not None:
-            where += f":{line}"
-        parts = [where] + ([element] if element else []) + [what]
+        where = []
+        if self.file is not None:
+            where.append(self.file + (f":{line}" if line is not None else ""))
+        parts = where + ([element] if element else []) + [what]
         super().__init__(": ".join(parts))
+
+
+class DescriptionError(InputError):
+    """A robot description or data file that cannot be used (see :class:`InputError`)."""

@@ -60,23 +60,23 @@ def load_robot(spec: str | os.PathLike, *, tip: str | None = None, lock: Mapping
         from serialdyn.io.urdf import load_urdf
 
         return load_urdf(path, tip=tip, lock=lock)
+    if suffix == ".toml":
+        from serialdyn.io._toml import read_toml
+
+        source = read_toml(text_spec)
+        if "convention" in source.data or "link" in source.data:
+            from serialdyn.io.dh import load_dh_toml
+
+            return load_dh_toml(text_spec, source)
+        from serialdyn.io.native import load_native
+
+        return load_native(text_spec, source)
     try:
         text = path.read_text(encoding="utf-8-sig")
     except UnicodeDecodeError as exc:
         raise DescriptionError(f"not UTF-8 text (byte {exc.start})", file=text_spec) from None
     except OSError as exc:
         raise DescriptionError(f"cannot read: {exc.strerror}", file=text_spec) from None
-    if suffix == ".csv":
-        from serialdyn.io.dh import load_dh_csv
+    from serialdyn.io.dh import load_dh_csv
 
-        return load_dh_csv(text_spec, text)
-    from serialdyn.io import _toml
-
-    source = _toml.Source(text_spec, text)
-    if "convention" in source.data or "link" in source.data:
-        from serialdyn.io.dh import load_dh_toml
-
-        return load_dh_toml(text_spec, source)
-    from serialdyn.io.native import load_native
-
-    return load_native(text_spec, text, source)
+    return load_dh_csv(text_spec, text)

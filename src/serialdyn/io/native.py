@@ -18,9 +18,8 @@ from serialdyn.model import STANDARD_GRAVITY, BodyPoint, JointType, Robot
 LIMIT_KEYS = ("q_min", "q_max", "dq_max", "effort_max")
 
 
-def load_native(path: str | Path, text: str, source: T.Source | None = None) -> Robot:
-    """Read a native TOML description (text already read from ``path``)."""
-    source = source or T.Source(path, text)
+def load_native(path: str | Path, source: T.Document) -> Robot:
+    """A robot from a native TOML description read from ``path``."""
     top = T.Table(source, source.data, (), None)
     name = top.get("name", T.string, default=Path(path).stem)
     gravity = top.get("gravity", T.vec3, default=np.array([0.0, 0.0, -STANDARD_GRAVITY]))
