@@ -4,8 +4,8 @@
 :class:`serialdyn.model.Robot`; every malformed input raises :class:`DescriptionError` naming the
 file and the line or element. The loaders use the standard library only (``tomllib``, ``csv``,
 ``xml.parsers.expat``) and are imported when first needed. Every TOML input (robots, seams, and
-any other file) is read by :func:`read_toml`, whose errors are :class:`InputError`s located at the
-file, line and key.
+any other file) is read by :func:`read_toml`, whose errors are :class:`InputError` instances
+located at the file, line and key.
 """
 
 from serialdyn.io._toml import Document, Table, parse_toml, read_toml
