@@ -122,7 +122,7 @@ def test_bad_robot_and_output_folder(run, tmp_path, capsys):
     motion_csv = tmp_path / "motion.csv"
     motion_csv.write_text("\n".join(GOOD_ROWS) + "\n")
     assert run("invdyn", "scara", "--motion", motion_csv, "--out", tmp_path / "f.csv") == 2
-    assert "scara: not a file and not a built-in robot" in capsys.readouterr().err
+    assert "scara: not a file and not a robot name; robot names: ttr, puma560" in capsys.readouterr().err
     bad = tmp_path / "bad.toml"
     bad.write_text("[[body]]\nname = 1\n")
     assert run("invdyn", bad, "--motion", motion_csv, "--out", tmp_path / "f.csv") == 2

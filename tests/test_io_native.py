@@ -191,7 +191,7 @@ def test_missing_file_and_unknown_type(tmp_path):
         load_robot(tmp_path / "absent.toml")
     with pytest.raises(DescriptionError, match=re.escape("unsupported file type '.sdf'")):
         load_robot(write(tmp_path, "", "robot.sdf"))
-    with pytest.raises(DescriptionError, match="not a file and not a built-in robot; built-in robots: ttr"):
+    with pytest.raises(DescriptionError, match="not a file and not a robot name; robot names: ttr, puma560, "):
         load_robot("puma")
     with pytest.raises(DescriptionError, match="apply to URDF files only"):
         load_robot(TTR_TOML, tip="G")

@@ -246,6 +246,9 @@ ORACLES: tuple[Oracle, ...] = (
 )
 """The engines serialdyn can compare itself with, whether installed or not."""
 
+INSTALL_ORACLES = "pip install 'serialdyn[oracles]'"
+"""How to install every oracle: the ``oracles`` extra (Pinocchio's ``pin`` and ``mujoco`` wheels)."""
+
 
 def available_oracles() -> tuple[Oracle, ...]:
     """The oracles whose Python module is installed."""

@@ -8,14 +8,15 @@ import argparse
 from serialdyn.cli import CommandError
 from serialdyn.io import DescriptionError, load_robot
 from serialdyn.model import ModelError, Robot
-from serialdyn.robots import BUILTIN
+from serialdyn.robots import robot_names
 
 
 def add_robot_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("robot", metavar="ROBOT",
-                        help="a .toml (native or DH), .urdf or .csv (DH) description, or a built-in robot name "
-                             f"({', '.join(BUILTIN)})")
-    parser.add_argument("--tip", metavar="LINK", help="URDF: the link that ends the chain")
+                        help="a .toml (native or DH), .urdf or .csv (DH) description, or a robot name "
+                             f"({', '.join(robot_names())}; the last ones need example-robot-data)")
+    parser.add_argument("--tip", metavar="LINK", help="URDF: the link that ends the chain (robots by name have a "
+                                                      "default)")
     parser.add_argument("--lock", action="append", default=[], metavar="JOINT=VALUE",
                         help="URDF: hold a joint at a value (rad or m); repeat for several joints")
 

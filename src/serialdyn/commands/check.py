@@ -24,7 +24,7 @@ from serialdyn.dynamics import METHODS, Method
 from serialdyn.dynamics.forward import bias_forces, mass_matrix
 from serialdyn.model import JointType, Robot
 from serialdyn.motion import Motion
-from serialdyn.oracles import ORACLES, NotApplicable
+from serialdyn.oracles import INSTALL_ORACLES, ORACLES, NotApplicable
 
 CHECK_RTOL = 1e-10
 """Largest relative disagreement accepted: max |a - b| over samples and joints, divided by the
@@ -129,7 +129,7 @@ def evaluate(robot: Robot, motion: Motion) -> tuple[list[Comparison], list[str]]
             masses[method.value], biases[method.value] = model.terms(motion.q, motion.dq)
     for oracle in ORACLES:
         if not oracle.installed:
-            skipped.append(f"{oracle.name}: not installed (Python module {oracle.module!r})")
+            skipped.append(f"{oracle.name}: not installed (Python module {oracle.module!r}; {INSTALL_ORACLES})")
             continue
         try:
             engine = oracle.build(robot)
@@ -154,6 +154,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"tolerance: relative disagreement <= {CHECK_RTOL:g} "
           "(largest |a - b| over samples and entries / largest |a| or |b|)")
     print("Q: actuator forces, M: mass matrix, h: Coriolis, centrifugal and gravity forces")
+    sources = {c.first for c in comparisons} | {c.second for c in comparisons}
+    ran = [o.name for o in ORACLES if o.name in sources]
+    print(f"oracles run: {', '.join(ran) or 'none'}"
+          + ("" if all(o.installed for o in ORACLES) else f" (to run the others: {INSTALL_ORACLES})"))
     print()
     width = max(len(c.first) for c in comparisons) if comparisons else 0
     width2 = max(len(c.second) for c in comparisons) if comparisons else 0

@@ -20,12 +20,17 @@ def load_robot(spec: str | os.PathLike, *, tip: str | None = None, lock: Mapping
     ----------
     spec : str or path
         A ``.toml`` file (native format, or a DH table when it has a ``convention`` key), a ``.urdf``
-        file, a ``.csv`` DH table, or the name of a built-in robot (``serialdyn.robots.BUILTIN``).
+        file, a ``.csv`` DH table, or a robot name (:func:`serialdyn.robots.robot_names`): a built-in
+        model (``ttr``), a description shipped with serialdyn (``puma560``), or a robot of the
+        ``example-robot-data`` package when it is installed (``ur5``, ``panda``).
     tip : str, optional
         URDF only: the link that ends the chain (a moving link, or a fixed link that becomes the
         robot's tip point). Needed when the tree branches; joints off the chain must be locked.
+        An ``example-robot-data`` robot has a default (``tool0`` for the UR arms, the hand's tool
+        centre point ``panda_hand_tcp`` for Panda).
     lock : mapping of str to float, optional
         URDF only: joints held at a value (rad or m), merged into their parent like fixed joints.
+        Panda's fingers are locked at 0 by default.
 
     Returns
     -------
@@ -41,17 +46,17 @@ def load_robot(spec: str | os.PathLike, *, tip: str | None = None, lock: Mapping
     path = Path(text_spec)
     suffix = path.suffix.lower()
     if suffix not in SUFFIXES:
-        from serialdyn.robots import BUILTIN
+        if isinstance(spec, str):
+            named = _named(spec, tip, lock)
+            if named is not None:
+                return named
+        from serialdyn.robots import robot_names
 
-        if isinstance(spec, str) and spec in BUILTIN:
-            if tip is not None or lock:
-                raise DescriptionError("tip and lock apply to URDF files only", file=spec)
-            return BUILTIN[spec]()
+        names = ", ".join(robot_names())
         if not suffix:
-            raise DescriptionError(f"not a file and not a built-in robot; built-in robots: {', '.join(BUILTIN)}",
-                                   file=text_spec)
+            raise DescriptionError(f"not a file and not a robot name; robot names: {names}", file=text_spec)
         raise DescriptionError(f"unsupported file type {suffix!r}; expected one of {', '.join(SUFFIXES)} or a "
-                               f"built-in robot name ({', '.join(BUILTIN)})", file=text_spec)
+                               f"robot name ({names})", file=text_spec)
     if not path.is_file():
         raise DescriptionError("no such file", file=text_spec)
     if suffix != ".urdf" and (tip is not None or lock):
@@ -80,3 +85,25 @@ def load_robot(spec: str | os.PathLike, *, tip: str | None = None, lock: Mapping
     from serialdyn.io.dh import load_dh_csv
 
     return load_dh_csv(text_spec, text)
+
+
+def _named(name: str, tip: str | None, lock: Mapping[str, float] | None) -> Robot | None:
+    """The robot of a name, or None when no robot has it."""
+    from serialdyn import data
+    from serialdyn.robots import BUILTIN, EXAMPLE_ROBOT_DATA, example_robot_data_file
+
+    shipped = None if name in BUILTIN else data.path("robots", name)
+    if name in BUILTIN or shipped is not None:
+        if tip is not None or lock:
+            raise DescriptionError("tip and lock apply to URDF files only", file=name)
+        return BUILTIN[name]() if name in BUILTIN else load_robot(shipped)
+    entry = EXAMPLE_ROBOT_DATA.get(name)
+    if entry is None:
+        return None
+    path = example_robot_data_file(entry.urdf)
+    if path is None:
+        raise DescriptionError(f"robot {name!r} is a URDF of the example-robot-data package, which is not "
+                               f"installed; install it with: pip install 'serialdyn[robots]'", file=name)
+    from serialdyn.io.urdf import load_urdf
+
+    return load_urdf(path, tip=entry.tip if tip is None else tip, lock=dict(entry.lock) if lock is None else lock)

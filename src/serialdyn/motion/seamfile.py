@@ -1,6 +1,7 @@
 """Seam files: a weld (seam, time law, weave, tool) described in TOML.
 
-The format is documented in ``docs/welding.md``; examples are in ``examples/seams/``. The file is
+The format is documented in ``docs/welding.md``; the examples ship with the package
+(``serialdyn.data``, ``examples/seams/`` in the repository) and load by name (``paper``). The file is
 read by the one TOML reader, :func:`serialdyn.io.read_toml`: every error names the file, the line of
 the offending key, the table and key, and what was expected. All values are in SI units: m, s, rad,
 m/s, 1/s.
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -258,8 +260,24 @@ def parse_weld(text: str, source: str = "<text>", overrides: Mapping[str, Mappin
 
 
 def load_weld(path, overrides: Mapping[str, Mapping] | None = None) -> WeldSpec:
-    """A weld from a seam file (see :func:`parse_weld`)."""
-    return _weld(read_toml(path, SeamFileError), overrides)
+    """A weld from a seam file (see :func:`parse_weld`), or from a seam shipped with serialdyn by its
+    name (``"paper"``, see :func:`serialdyn.data.names`) when no such file exists."""
+    return _weld(read_toml(seam_file(path), SeamFileError), overrides)
+
+
+def seam_file(spec) -> Path:
+    """The seam file that ``spec`` names: a path, else, for a bare name, the shipped seam of that name
+    (``paper`` or ``paper.toml``); :class:`SeamFileError` lists the shipped seams when neither exists."""
+    from serialdyn import data
+
+    path = Path(spec)
+    if path.exists() or path.parent != Path("."):
+        return path
+    shipped = data.path("seams", str(spec))
+    if shipped is not None:
+        return shipped
+    raise SeamFileError(f"no such file and no seam of that name; seams: {', '.join(data.names('seams'))}",
+                        file=path)
 
 
 def _weld(doc: Document, overrides: Mapping[str, Mapping] | None) -> WeldSpec:
