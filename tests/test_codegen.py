@@ -11,10 +11,10 @@ import pytest
 import sympy
 
 from serialdyn import codegen as C
-from serialdyn.commands.opcount import table
 from serialdyn.dynamics import inverse_dynamics
 from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.model import Body, Robot
+from serialdyn.opcounts import table
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
 from serialdyn.robots.ttr.symbolic import ttr_time_kernel
 from tests.chains import SineMotion, random_robot

@@ -76,7 +76,7 @@ def test_a_ttr_robot_is_recognised_whatever_its_source(source):
     assert offer is not None and offer.kind == "ttr"
     assert offer.parameters == TTRParameters()
     assert offer.seam_point == "O3" and offer.actuator_names == FORCE_NAMES
-    assert offer.symbolic_document is not None and offer.time_kernel is not None
+    assert offer.symbolic_documents is not None and offer.time_kernel is not None
     assert "l1" in offer.symbolic_parameters and "phi_star" in offer.symbolic_parameters
 
 
@@ -107,7 +107,7 @@ def test_same_geometry_other_masses_keeps_the_ik_but_not_the_papers_notation():
     assert offer is not None and offer.kind == "ttr"
     assert (offer.parameters.l1, offer.parameters.l2) == (PARAMS.l1, PARAMS.l2)
     assert offer.ik_solver(BodyPoint("O3", 2, np.zeros(3))) is not None
-    assert offer.symbolic_document is None and offer.time_kernel is None
+    assert offer.symbolic_documents is None and offer.time_kernel is None
 
 
 def test_other_chains_have_no_capabilities():

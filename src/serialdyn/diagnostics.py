@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from serialdyn.jacobians import SINGULAR_RTOL, Singularities, singularities
-from serialdyn.model import JointType, Robot
+from serialdyn.model import Robot, joint_units
 from serialdyn.motion.core import Motion
 
 CONTINUITY_RTOL = 1e-8
@@ -116,6 +116,11 @@ class Continuity:
         orders = [s.order for s in self.steps if s.channel == channel]
         return min(orders) if orders else None
 
+    def __repr__(self) -> str:
+        channels = sorted({s.channel for s in self.steps})
+        return (f"Continuity({len(self.events)} events, {len(self.steps)} steps above {self.rtol:g}"
+                f"{' in ' + ', '.join(channels) if channels else ''})")
+
 
 def continuity(events, channels, rtol: float = CONTINUITY_RTOL) -> Continuity:
     """Compare the one-sided limits of every channel at every event.
@@ -208,6 +213,7 @@ def joint_limits(robot: Robot, motion: Motion, forces: np.ndarray | None = None)
     ``forces`` is the generalised force Q of shape (N, n), if known.
     """
     out = []
+    units = joint_units(robot).position
     for j, b in enumerate(robot.bodies):
         q, dq = motion.q[:, j], motion.dq[:, j]
         bad = (q < b.q_min) | (q > b.q_max) | (np.abs(dq) > b.dq_max)
@@ -216,7 +222,7 @@ def joint_limits(robot: Robot, motion: Motion, forces: np.ndarray | None = None)
             effort = float(np.abs(forces[:, j]).max())
             bad |= np.abs(forces[:, j]) > b.effort_max
         first = float(motion.t[np.argmax(bad)]) if bad.any() else None
-        out.append(JointLimit(b.joint_name, "m" if b.joint is JointType.PRISMATIC else "rad", float(q.min()),
+        out.append(JointLimit(b.joint_name, units[j], float(q.min()),
                               float(q.max()), b.q_min, b.q_max, float(np.abs(dq).max()), b.dq_max, effort,
                               b.effort_max, first))
     return LimitReport(tuple(out))
@@ -245,6 +251,11 @@ class Manipulability:
         """``(t, value)`` at the least manipulable sample."""
         i = int(np.argmin(self.value))
         return float(self.t[i]), float(self.value[i])
+
+    def __repr__(self) -> str:
+        t, v = self.worst
+        return (f"Manipulability({self.t.shape[0]} samples, smallest {v:.4g} at t = {t:g} s, "
+                f"{int(np.count_nonzero(self.singular.singular))} singular)")
 
 
 def manipulability(jacobian: np.ndarray, t: np.ndarray, rtol: float = SINGULAR_RTOL) -> Manipulability:

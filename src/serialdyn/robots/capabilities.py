@@ -36,12 +36,13 @@ class Capabilities:
         orientation when ``orientation``), or None where none applies.
     closed_form_ik_scope : str
         What the closed-form inverse kinematics covers, for error messages.
-    symbolic_document : callable or None
-        ``symbolic_document(fmt, symbols, digits) -> str``: closed forms in the type's own notation
-        (``fmt`` ``"markdown"``, ``"latex"`` or ``"python"``; ``symbols`` a list of parameter names or
-        None for the type's default); raises :class:`serialdyn.symbolic.SymbolError` for unknown names.
+    symbolic_documents : callable or None
+        ``symbolic_documents(symbols, digits, formats) -> {format: text}``: closed forms in the type's
+        own notation, for each of ``formats`` (``"markdown"``, ``"latex"``, ``"python"``); ``symbols``
+        is a list of parameter names or None for the type's default. Raises
+        :class:`serialdyn.symbolic.SymbolError` for unknown names.
     symbolic_parameters : tuple of str
-        The parameter names ``symbolic_document`` accepts.
+        The parameter names ``symbolic_documents`` accepts.
     time_kernel : callable or None
         ``time_kernel(weaving=True, directory=None) -> Kernel``: the actuator forces of the type's
         reference motion as one compiled closed form of time.
@@ -55,7 +56,7 @@ class Capabilities:
     actuator_names: tuple[str, ...] | None = None
     closed_form_ik: Callable[..., Callable[..., Any] | None] | None = None
     closed_form_ik_scope: str = ""
-    symbolic_document: Callable[..., str] | None = None
+    symbolic_documents: Callable[..., dict[str, str]] | None = None
     symbolic_parameters: tuple[str, ...] = ()
     time_kernel: Callable[..., Any] | None = None
     notes: Mapping[str, str] = field(default_factory=dict)

@@ -32,10 +32,10 @@ def ttr_capabilities(robot: Robot) -> Capabilities | None:
 
         return lambda target: ttr_inverse_kinematics(params, target, robot)
 
-    def symbolic_document(fmt: str = "markdown", symbols=None, digits: int | None = 6) -> str:
-        from serialdyn.robots.ttr.symbolic import ttr_document
+    def symbolic_documents(symbols=None, digits: int | None = 6, formats=("markdown", "latex", "python")):
+        from serialdyn.robots.ttr.symbolic import ttr_documents
 
-        return ttr_document(fmt, symbols, digits, params)
+        return ttr_documents(symbols, digits, params, formats)
 
     def time_kernel(weaving: bool = True, directory=None):
         from serialdyn.robots.ttr.symbolic import ttr_time_kernel
@@ -46,7 +46,7 @@ def ttr_capabilities(robot: Robot) -> Capabilities | None:
         kind="ttr", parameters=params, seam_point=SEAM_POINT, actuator_names=FORCE_NAMES,
         closed_form_ik=closed_form_ik,
         closed_form_ik_scope="the closed form (eq. 9) is for the TTR robot following O3 without a held orientation",
-        symbolic_document=symbolic_document if whole else None,
+        symbolic_documents=symbolic_documents if whole else None,
         symbolic_parameters=DYNAMIC + MOTION if whole else (),
         time_kernel=time_kernel if whole else None,
         notes={"tip_singularity": TIP_SINGULARITY},

@@ -9,7 +9,7 @@ from serialdyn.dynamics.common import JointForces
 from serialdyn.jacobians import point_jacobian_body
 from serialdyn.kinematics import kinematics
 from serialdyn.motion import Motion
-from serialdyn.robots.ttr.model import JOINT_NAMES, ttr_robot
+from serialdyn.robots.ttr.model import ttr_robot
 from serialdyn.robots.ttr.parameters import TTRParameters
 
 
@@ -44,7 +44,7 @@ def ttr_closed_form_forces(params: TTRParameters, motion: Motion) -> JointForces
     f10 = (p.m1 + p.m2 + p.m3) * dd10 - half * (ddphi * c - dphi**2 * s)
     f21 = (p.m2 + p.m3) * dd21
     m32 = p.J3 * ddphi + half * (p.g * s - dd10 * c)
-    return JointForces(motion.t, np.column_stack([f10, f21, m32]), "closed-form", JOINT_NAMES)
+    return JointForces.of(ttr_robot(p), motion.t, np.column_stack([f10, f21, m32]), "closed-form")
 
 
 def ttr_paper_jacobians(params: TTRParameters, motion: Motion) -> tuple[np.ndarray, np.ndarray]:

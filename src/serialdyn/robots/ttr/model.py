@@ -88,7 +88,7 @@ def ttr_robot(params: TTRParameters | None = None) -> Robot:
     bodies = tuple(Body(r.name, r.joint, rotation=r.rotation, offset=r.offset, mass=r.mass, com=r.com,
                         inertia=r.inertia, joint_name=r.joint_name) for r in body_table(v))
     points = tuple(BodyPoint(name, body, np.array(pos)) for name, (body, pos) in point_table(v).items())
-    return Robot("ttr", bodies, gravity=np.array(gravity(v)), points=points, tip=TIP)
+    return Robot("ttr", bodies, gravity=np.array(gravity(v)), points=points, tip=TIP, actuators=FORCE_NAMES)
 
 
 def _close(a, b, scale: float) -> bool:

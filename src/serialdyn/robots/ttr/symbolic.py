@@ -88,10 +88,20 @@ def ttr_motion_law(params: TTRParameters | None = None, symbols: str | Iterable[
     return S.MotionLaw(t, (lam10, lam21, phi), _parameters(p, chosen, syms), latex, plain)
 
 
+FORMATS = ("markdown", "latex", "python")
+
+
 def ttr_document(fmt: str = "markdown", symbols: Sequence[str] | None = None, digits: int | None = 6,
                  params: TTRParameters | None = None) -> str:
-    """The TTR robot's closed forms in the paper's notation: in the joint variables, and along the
-    paper's motion as functions of t; ``fmt`` is ``"markdown"``, ``"latex"`` or ``"python"``.
+    """The TTR robot's closed forms in the paper's notation, in one format (see :func:`ttr_documents`)."""
+    return ttr_documents(symbols, digits, params, (fmt,))[fmt]
+
+
+def ttr_documents(symbols: Sequence[str] | None = None, digits: int | None = 6, params: TTRParameters | None = None,
+                  formats: Sequence[str] = FORMATS) -> dict[str, str]:
+    """The TTR robot's closed forms in the paper's notation, in the joint variables and along the
+    paper's motion as functions of t, derived once and written in each of ``formats`` (``"markdown"``,
+    ``"latex"``, ``"python"``).
 
     ``symbols`` (default all) names the parameters kept as symbols among ``l1 l2 l3 m1 m2 m3 J3 g``
     and ``r T nu phi_star``, or ``all``/``none``; :class:`serialdyn.symbolic.SymbolError` for others.
@@ -111,10 +121,13 @@ def ttr_document(fmt: str = "markdown", symbols: Sequence[str] | None = None, di
     forms = S.model_forms(model)
     along = S.motion_forms(model, law, forms)
     titles = ("TTR robot: actuator forces, eq. (20)-(21)", "TTR robot: actuator forces along the paper's motion")
-    if fmt == "latex":
-        return S.format_latex(list(zip(titles, (forms, along), strict=True)), digits)
-    if fmt == "python":
-        return S.format_python(list(zip(titles, (forms, along), strict=True)), digits)
+    out = {}
+    if "latex" in formats:
+        out["latex"] = S.format_latex(list(zip(titles, (forms, along), strict=True)), digits)
+    if "python" in formats:
+        out["python"] = S.format_python(list(zip(titles, (forms, along), strict=True)), digits)
+    if "markdown" not in formats:
+        return out
     names = {**model.latex_names, **law.latex_names}
     motion_law = S.ClosedForms(tuple(f"{S.plain_name(n)}(t)" for n in model.joint_names),
                                tuple(f"{model.latex_names[s]}(t)" for s in model.q), law.q, (), (True,) * 3, names,
@@ -134,8 +147,9 @@ def ttr_document(fmt: str = "markdown", symbols: Sequence[str] | None = None, di
          "of eq. (9) and the weaving law:", motion_law),
         ("Actuator forces along the motion", "As functions of time t:", along),
     ]
-    return S.format_markdown("TTR robot: closed-form inverse dynamics", intro,
-                             (*model.parameters, *law.parameters), variables, sections, digits, names)
+    out["markdown"] = S.format_markdown("TTR robot: closed-form inverse dynamics", intro,
+                                        (*model.parameters, *law.parameters), variables, sections, digits, names)
+    return out
 
 
 def ttr_time_kernel(params: TTRParameters | None = None, weaving: bool = True, directory=None):
