@@ -10,7 +10,7 @@ Jacobians, and the one-sided limits of every quantity at every breakpoint of the
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -32,10 +32,13 @@ from serialdyn.model import BodyPoint, Robot, find_point, joint_units
 from serialdyn.motion.core import Motion
 from serialdyn.motion.seamfile import WeldSpec, load_weld
 from serialdyn.motion.timelaws import sample_times
+from serialdyn.motion.torch import torch_frames
 from serialdyn.motion.weaving import WeaveError, WeaveMode, WeldPath, weld_path
 from serialdyn.robots import capabilities
 from serialdyn.sizing import actuator_sizing
+from serialdyn.weld.process import process_of_weld
 from serialdyn.weld.result import WeldResult
+from serialdyn.weld.spin import spin_law
 
 TCP = "TCP"
 """Name of the tool centre point: the tracked point moved by the seam file's tool ``offset``."""
@@ -103,7 +106,7 @@ def _solver(robot: Robot, spec: WeldSpec, pt: BodyPoint, ik: str) -> _Solver:
     if ik not in IK_CHOICES:
         raise WeldError(f"ik={ik!r}: expected one of {', '.join(IK_CHOICES)}")
     offer = capabilities(robot)
-    orientation = spec.tool.orientation is not None
+    orientation = spec.tool.orientation is not None or spec.torch is not None
     closed = offer.ik_solver(pt, orientation) if offer is not None and ik != "numerical" else None
     if ik == "closed-form" and closed is None:
         scope = offer.closed_form_ik_scope if offer else f"robot {robot.name!r} has no closed-form inverse kinematics"
@@ -111,7 +114,9 @@ def _solver(robot: Robot, spec: WeldSpec, pt: BodyPoint, ik: str) -> _Solver:
     if closed is not None:
         return _Solver(closed, lambda target, guess: closed(target).motion)
     try:
-        numerical = NumericalIK(robot, pt, initial=spec.tool.initial, orientation=orientation)
+        free = spec.torch is not None and spec.torch.free_rotation
+        numerical = NumericalIK(robot, pt, initial=spec.tool.initial, orientation=orientation, free_axis=free,
+                                avoid=free, axis=spec.torch.axis_in_body if spec.torch is not None else (0, 0, 1))
     except ValueError as exc:
         raise WeldError(str(exc)) from None
     return _Solver(numerical.solve, numerical.at)
@@ -135,6 +140,11 @@ class _Track:
             raise WeldError(f"{self.spec.source}: {exc}") from None
 
     def target(self, p: WeldPath) -> PointTarget:
+        if self.spec.torch is not None:
+            frames = torch_frames(self.spec.seam, p.travel, self.spec.torch)
+            return PointTarget(p.t, p.tool.position, p.tool.velocity, p.tool.acceleration,
+                               frames.rotation @ self.spec.torch.body_rotation.T, frames.angular_velocity,
+                               frames.angular_acceleration)
         return PointTarget(p.t, p.tool.position, p.tool.velocity, p.tool.acceleration, self.spec.tool.orientation)
 
     def state(self, p: WeldPath, guess: np.ndarray) -> Motion:
@@ -214,6 +224,14 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
     if spec.weave is not None and spec.weave.mode is WeaveMode.JOINT:
         j_weave = joint_index(robot, spec.weave.joint)
     t = sample_times(spec.law.duration, spec.sample_rate)
+    spin = None
+    if spec.torch is not None and spec.torch.free_rotation:
+        # A 5-axis task: the spin about the torch axis is chosen along the whole seam, then followed
+        # as a 6-row task (serialdyn.weld.spin).
+        free = _Track(spec, _solver(robot, spec, tool_point(robot, spec, point), ik), j_weave)
+        spin = spin_law(robot, tool_point(robot, spec, point), spec.torch, free.path, spec.law.duration,
+                        spec.tool.initial, spec.seam)
+        spec = replace(spec, torch=replace(spec.torch, rotation=spin.law, free_rotation=False))
     track = _Track(spec, _solver(robot, spec, tool_point(robot, spec, point), ik), j_weave)
     path = track.path(t)
     target = track.target(path)
@@ -223,13 +241,16 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
     forces = inverse_dynamics(robot, motion, method)
     cont = weld_continuity(robot, track, ik_motion=solution.motion, motion=motion, forces=forces.Q, path=path,
                            method=method)
-    jac = task_jacobian(robot, solution.point, motion.q, solution.active, spec.tool.orientation is not None)
+    jac = task_jacobian(robot, solution.point, motion.q, solution.active,
+                        spec.tool.orientation is not None or spec.torch is not None)
+    tracked, tip = point_kinematics(robot, motion, solution.point), point_kinematics(robot, motion)
     return WeldResult(
         robot=robot, spec=spec, path=path, ik=solution, weave_joint=j_weave, motion=motion,
-        tracked=point_kinematics(robot, motion, solution.point), tip=point_kinematics(robot, motion),
+        tracked=tracked, tip=tip,
         forces=forces, sizing=actuator_sizing(forces, motion), continuity=cont,
         limits=joint_limits(robot, motion, forces.Q), task=manipulability(jac, t),
         tip_jacobian=manipulability(point_jacobian_0(robot, motion)[:, :3], t),
+        process=process_of_weld(robot, spec, t, path, solution, j_weave, track.path, tracked, tip, TCP), spin=spin,
     )
 
 
