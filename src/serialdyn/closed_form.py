@@ -60,22 +60,23 @@ class SymbolicResult:
         return write_folder(Path(out_dir), {FILES[f]: self.text(f).encode() for f in FORMATS})
 
 
-def symbolic(robot: Robot | str, symbols: list[str] | None = None, digits: int | None = DEFAULT_DIGITS,
-             params=None) -> SymbolicResult:
+def symbolic(robot: Robot | str, symbols: list[str] | None = None,
+             digits: int | None = DEFAULT_DIGITS) -> SymbolicResult:
     """The closed forms of the actuator forces of ``robot``, in every format.
+
+    A robot whose type has its own notation (:attr:`serialdyn.robots.Capabilities.symbolic_documents`;
+    the TTR robot, whatever its source) is written in it, with its parameters and reference motion;
+    any other chain with the general parameter names of :func:`serialdyn.symbolic.symbolic_model`.
 
     Parameters
     ----------
     robot : Robot or str
-        A robot, or ``"ttr"`` for the seed paper's robot with its parameters and motion in the
-        paper's notation.
+        A robot, or a name or description for :func:`serialdyn.io.load_robot`.
     symbols : list of str, optional
-        Parameters kept as symbols (``all``, ``none``, a group or names); default all for the TTR
-        robot, none otherwise.
+        Parameters kept as symbols (``all``, ``none``, a group or names); default all for a robot
+        type with its own notation, none otherwise.
     digits : int or None
         Significant digits of printed numbers; None for full precision.
-    params : TTRParameters, optional
-        The TTR robot's numbers where they are not symbols.
 
     Returns
     -------
@@ -93,72 +94,16 @@ def symbolic(robot: Robot | str, symbols: list[str] | None = None, digits: int |
     >>> result.equations[:3]
     ('f10', 'f21', 'm32')
     """
+    from serialdyn.robots import capabilities
+
     if isinstance(robot, str):
-        if robot != "ttr":
-            from serialdyn.io import load_robot
+        from serialdyn.io import load_robot
 
-            robot = load_robot(robot)
-        else:
-            return SymbolicResult("ttr", **ttr_documents(symbols, digits, params))
+        robot = load_robot(robot)
+    offer = capabilities(robot)
+    if offer is not None and offer.symbolic_documents is not None:
+        return SymbolicResult(robot.name, **offer.symbolic_documents(symbols, digits, FORMATS))
     return SymbolicResult(robot.name, **robot_documents(robot, symbols, digits))
-
-
-def ttr_document(fmt: str = "markdown", symbols: list[str] | None = None, digits: int | None = DEFAULT_DIGITS,
-                 params=None) -> str:
-    """The TTR robot's closed forms in the paper's notation, in one format (see :func:`ttr_documents`)."""
-    return ttr_documents(symbols, digits, params, (fmt,))[fmt]
-
-
-def ttr_documents(symbols: list[str] | None = None, digits: int | None = DEFAULT_DIGITS, params=None,
-                  formats=FORMATS) -> dict[str, str]:
-    """The TTR robot's closed forms in the paper's notation, in the joint variables and along the
-    paper's motion as functions of t, derived once and written in each of ``formats``."""
-    from serialdyn import symbolic as S
-
-    if symbols is None:
-        dyn, mot = "all", "all"
-    else:
-        valid = set(S.TTR_DYNAMIC) | set(S.TTR_MOTION) | {"all", "none"}
-        unknown = [s for s in symbols if s not in valid]
-        if unknown:
-            raise S.SymbolError(f"unknown TTR parameter {', '.join(unknown)}; valid: all, none, "
-                               f"{', '.join(S.TTR_DYNAMIC + S.TTR_MOTION)}")
-        dyn = [s for s in symbols if s in S.TTR_DYNAMIC or s in ("all", "none")]
-        mot = [s for s in symbols if s in S.TTR_MOTION or s in ("all", "none")]
-    model = S.ttr_symbolic_model(params, dyn)
-    law = S.ttr_motion_law(params, mot)
-    forms = S.model_forms(model)
-    along = S.motion_forms(model, law, forms)
-    titles = ("TTR robot: actuator forces, eq. (20)-(21)", "TTR robot: actuator forces along the paper's motion")
-    out = {}
-    if "latex" in formats:
-        out["latex"] = S.format_latex(list(zip(titles, (forms, along), strict=True)), digits)
-    if "python" in formats:
-        out["python"] = S.format_python(list(zip(titles, (forms, along), strict=True)), digits)
-    if "markdown" not in formats:
-        return out
-    names = {**model.latex_names, **law.latex_names}
-    motion_law = S.ClosedForms(tuple(f"{S.plain_name(n)}(t)" for n in model.joint_names),
-                               tuple(f"{model.latex_names[s]}(t)" for s in model.q), law.q, (), (True,) * 3, names,
-                               model.plain_names)
-    variables = [(model.latex_names[model.q[0]], "bar (body 1), prismatic along O1 z1 = x0", "m"),
-                 (model.latex_names[model.q[1]], "slide (body 2), prismatic along O2 z2 = y0", "m"),
-                 (model.latex_names[model.q[2]], "electrode arm (body 3), revolute about O3 z3 (parallel to y0)",
-                  "rad")]
-    intro = ("Closed forms of the actuator forces of the TTR welding robot (Staicu, Popescu, Cretu), derived by "
-             "running the recursive matrix method (eq. 3-14) and the principle of virtual powers (eq. 20-21) "
-             "on symbols. f10 and f21 are forces (N) of the pneumatic actuators, m32 the torque (N m) of "
-             "the arm's motor; a positive value drives its joint positive. The inertia J3 is about the "
-             "joint axis O3 z3; the arm's centre of mass is at r3C = r3G / 2 (docs/ttr.md, erratum 5).")
-    sections = [
-        ("Actuator forces", "In the joint variables, their rates and accelerations:", forms),
-        ("The paper's motion", "The seam of eq. (8) (read cos(2πt/T), erratum 1), the inverse kinematics "
-         "of eq. (9) and the weaving law:", motion_law),
-        ("Actuator forces along the motion", "As functions of time t:", along),
-    ]
-    out["markdown"] = S.format_markdown("TTR robot: closed-form inverse dynamics", intro,
-                                        (*model.parameters, *law.parameters), variables, sections, digits, names)
-    return out
 
 
 def robot_document(robot: Robot, fmt: str = "markdown", symbols: list[str] | None = None,

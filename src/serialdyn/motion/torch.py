@@ -381,7 +381,7 @@ def torch_from_table(t, seam: Seam, default_normal) -> Torch:
     :mod:`serialdyn.motion.seamfile`, whose errors name the file and the line); ``default_normal``
     is the surface normal when none is given (the opposite of the tool axis)."""
     t.check_keys(TORCH_KEYS)
-    free = t.get("free_rotation", False)
+    free = t.get("free_rotation", default=False)
     if not isinstance(free, bool):
         raise t.error("free_rotation", f"expected true or false, got {free!r}")
     if t.has("normal") and t.has("normals"):
@@ -403,7 +403,7 @@ def torch_from_table(t, seam: Seam, default_normal) -> Torch:
                 raise t.error("normals", f"normals go with a spline (one per point) or a chain (one per segment); "
                                          f"the seam is a {seam.kind}: give one normal")
         else:
-            normal = ConstantNormal(t.vec3("normal", "3 numbers: the surface normal in T0", required=False)
+            normal = ConstantNormal(t.vec3("normal", "3 numbers: the surface normal in T0")
                                     if t.has("normal") else default_normal)
     except TorchError as exc:
         raise t.error("normals" if t.has("normals") else "normal", str(exc)) from None

@@ -288,7 +288,7 @@ BOUND_KEYS = ("min", "max")
 
 
 class _Reader:
-    def __init__(self, source: T.Source):
+    def __init__(self, source: T.Document):
         self.source = source
 
     def where(self, path: tuple) -> tuple[str, int | None]:
@@ -412,7 +412,7 @@ def _metric_tables(value: Any) -> bool:
 def parse_study(text: str, source: str | Path = "<text>") -> Study:
     """A study from the text of a study file; raises :class:`StudyError` naming the file and the key."""
     try:
-        src = T.Source(source, text)
+        src = T.parse_toml(text, source)
     except DescriptionError as exc:
         raise StudyError(exc.what, file=exc.file, line=exc.line) from None
     reader = _Reader(src)

@@ -29,12 +29,12 @@ from typing import Any
 
 import numpy as np
 
-from serialdyn.ik import IKError, ttr_geometry
+from serialdyn.ik import IKError
 from serialdyn.model import Body, JointType, Robot, find_point, inertia_about_origin, joint_units
 from serialdyn.motion.seamfile import WeldSpec, parse_weld
 from serialdyn.motion.timelaws import sample_times
+from serialdyn.robots import capabilities
 from serialdyn.studies.study import BASE, SEAM_CHOICES, SEAM_NUMBERS, Study
-from serialdyn.weld.pipeline import TTR_POINT
 
 EXCLUSIVE = {("weave", "amplitude"): "width", ("weave", "width"): "amplitude",
              ("weave", "frequency"): "cycle", ("weave", "cycle"): "frequency"}
@@ -173,8 +173,9 @@ def tracked_point(robot: Robot, study: Study, spec: WeldSpec) -> str | None:
     """The name of the point that follows the seam, fixed on the unplaced robot (placing the TTR robot
     makes its closed form, and so the default O3, no longer apply)."""
     name = study.weld.point or spec.tool.point
-    if name is None and ttr_geometry(robot) is not None:
-        name = TTR_POINT
+    offer = capabilities(robot)
+    if name is None and offer is not None:
+        name = offer.seam_point
     return name
 
 

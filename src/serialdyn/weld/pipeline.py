@@ -24,8 +24,6 @@ from serialdyn.ik import (
     add_joint_weave,
     check_limits,
     task_jacobian,
-    ttr_geometry,
-    ttr_inverse_kinematics,
 )
 from serialdyn.io import load_robot
 from serialdyn.jacobians import point_jacobian_0
@@ -36,13 +34,11 @@ from serialdyn.motion.seamfile import WeldSpec, load_weld
 from serialdyn.motion.timelaws import sample_times
 from serialdyn.motion.torch import torch_frames
 from serialdyn.motion.weaving import WeaveError, WeaveMode, WeldPath, weld_path
+from serialdyn.robots import capabilities
 from serialdyn.sizing import actuator_sizing
 from serialdyn.weld.process import process_of_weld
 from serialdyn.weld.result import WeldResult
 from serialdyn.weld.spin import spin_law
-
-TTR_POINT = "O3"
-"""The TTR robot's seam is the path of O3 (eq. 8-9); the electrode tip G weaves with phi32."""
 
 TCP = "TCP"
 """Name of the tool centre point: the tracked point moved by the seam file's tool ``offset``."""
@@ -83,12 +79,14 @@ def joint_index(robot: Robot, joint: str | int) -> int:
 
 
 def tool_point(robot: Robot, spec: WeldSpec, point: str | BodyPoint | None = None) -> BodyPoint:
-    """The point that follows the seam: ``point``, else the seam file's ``[tool] point``, else O3 for
-    the TTR robot and the robot's tip otherwise; moved by the seam file's tool ``offset``.
+    """The point that follows the seam: ``point``, else the seam file's ``[tool] point``, else the seam
+    point of the robot's type (O3 for the TTR robot) and the robot's tip otherwise; moved by the seam
+    file's tool ``offset``.
 
     Raises :class:`serialdyn.model.PointError` for a point the robot does not have.
     """
-    name = point or spec.tool.point or (TTR_POINT if ttr_geometry(robot) is not None else None)
+    offer = capabilities(robot)
+    name = point or spec.tool.point or (offer.seam_point if offer else None)
     base = find_point(robot, name)
     if not np.any(spec.tool.offset):
         return base
@@ -107,17 +105,14 @@ class _Solver:
 def _solver(robot: Robot, spec: WeldSpec, pt: BodyPoint, ik: str) -> _Solver:
     if ik not in IK_CHOICES:
         raise WeldError(f"ik={ik!r}: expected one of {', '.join(IK_CHOICES)}")
-    ttr = ttr_geometry(robot)
+    offer = capabilities(robot)
     orientation = spec.tool.orientation is not None or spec.torch is not None
-    closed = ttr is not None and pt.body == 2 and not np.any(pt.position) and not orientation and ik != "numerical"
-    if ik == "closed-form" and not closed:
-        raise WeldError("ik='closed-form': the closed form (eq. 9) is for the TTR robot following O3 without a "
-                        "held orientation")
-    if closed:
-        def solve(target: PointTarget) -> IKSolution:
-            return ttr_inverse_kinematics(ttr, target, robot)
-
-        return _Solver(solve, lambda target, guess: solve(target).motion)
+    closed = offer.ik_solver(pt, orientation) if offer is not None and ik != "numerical" else None
+    if ik == "closed-form" and closed is None:
+        scope = offer.closed_form_ik_scope if offer else f"robot {robot.name!r} has no closed-form inverse kinematics"
+        raise WeldError(f"ik='closed-form': {scope}")
+    if closed is not None:
+        return _Solver(closed, lambda target, guess: closed(target).motion)
     try:
         free = spec.torch is not None and spec.torch.free_rotation
         numerical = NumericalIK(robot, pt, initial=spec.tool.initial, orientation=orientation, free_axis=free,

@@ -10,7 +10,7 @@ import numpy as np
 from serialdyn.diagnostics import Continuity, LimitReport, Manipulability
 from serialdyn.dynamics import JointForces
 from serialdyn.figures.formats import DEFAULT_FORMATS
-from serialdyn.ik import IKSolution, ttr_geometry
+from serialdyn.ik import IKSolution
 from serialdyn.io.motion_csv import force_header, joint_header
 from serialdyn.io.output import write_folder
 from serialdyn.io.tables import table_bytes
@@ -20,6 +20,7 @@ from serialdyn.motion.core import Motion
 from serialdyn.motion.seamfile import WeldSpec
 from serialdyn.motion.timelaws import Ramp, TravelLaw
 from serialdyn.motion.weaving import WeldPath
+from serialdyn.robots import capabilities
 from serialdyn.sizing import ActuatorSizing
 from serialdyn.weld.process import WeldProcess
 from serialdyn.weld.spin import SpinChoice
@@ -284,10 +285,10 @@ class WeldResult:
                 sing += "; near-singular minima between samples at " + ", ".join(f"t = {_g(x)} s" for x in near)
             lines.append(f"- {label}: smallest manipulability {_g(v_w)} at t = {_g(t_w)} s, smallest "
                          f"sigma_min / sigma_max {_g(float(man.singular.ratio.min()))}{sing}.")
-        if ttr_geometry(robot) is not None and self.tip_jacobian.singular.singular.any():
-            lines.append("- For the TTR robot det J = -l3 sin phi32 (erratum 4 of the paper): the tip's Jacobian is "
-                         "singular wherever the arm hangs vertically (phi32 = 0), as the paper's weave does at the "
-                         "start of every cycle; the closed-form IK follows O3 and is not affected.")
+        offer = capabilities(robot)
+        note = offer.notes.get("tip_singularity") if offer else None
+        if note and self.tip_jacobian.singular.singular.any():
+            lines.append(f"- {note}")
         lines += ["", "## Files", "",
                   "- `joints.csv`: t, joint values, rates, accelerations (units in the header)",
                   f"- `path.csv`: arc length and its rates, the seam point, the target, the tracked point "
