@@ -7,6 +7,7 @@ import pytest
 
 from serialdyn.cli import main
 from serialdyn.commands.ttr import CSV_COLUMNS
+from serialdyn.io.output import MARKER
 from serialdyn.robots.ttr import TTRParameters, ttr_closed_form_forces, ttr_motion
 from tests.helpers import RTOL_ROUNDING, assert_rel_close
 
@@ -24,7 +25,7 @@ def read_table(path):
 def test_default_case_writes_table_figures_and_summary(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["ttr", "--out", str(out), "--samples", "41"]) == 0
-    assert {p.name for p in out.iterdir()} == FILES
+    assert {p.name for p in out.iterdir()} == FILES | {MARKER}
     header, data = read_table(out / "ttr.csv")
     assert header[: len(REQUIRED)] == REQUIRED and tuple(header) == CSV_COLUMNS
     t = data[:, 0]

@@ -12,7 +12,7 @@ from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.dynamics import METHODS, Method, inverse_dynamics
 from serialdyn.io import DescriptionError
 from serialdyn.io.motion_csv import read_motion_csv
-from serialdyn.io.output import OutputError, csv_bytes, write_file
+from serialdyn.io.output import OutputError, csv_bytes, output_path, write_file
 from serialdyn.motion import MotionError
 
 
@@ -29,8 +29,13 @@ def register(subparsers) -> None:
     parser.add_argument("--motion", required=True, type=Path, metavar="MOTION.csv", help="the joint motion")
     parser.add_argument("--method", choices=[m.value for m in METHODS], default=Method.VIRTUAL_POWERS.value,
                         help="inverse-dynamics method (default: %(default)s)")
-    parser.add_argument("--out", required=True, type=Path, metavar="OUT.csv", help="where to write the forces")
+    parser.add_argument("--out", required=True, type=output_path, metavar="OUT.csv", help="where to write the forces")
     parser.set_defaults(func=run)
+
+
+def _ours(head: bytes) -> bool:
+    """An existing OUT.csv that invdyn may replace: empty, or a table of forces it wrote."""
+    return not head.strip() or head.startswith(b"t,Q1")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -45,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(str(exc)) from None
     columns = ["t"] + [f"Q{j + 1}" for j in range(robot.n)]
     try:
-        write_file(args.out, csv_bytes(columns, np.column_stack([forces.t, forces.Q])))
+        write_file(args.out, csv_bytes(columns, np.column_stack([forces.t, forces.Q])), replaces=_ours)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     except OSError as exc:

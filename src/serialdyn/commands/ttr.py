@@ -10,7 +10,7 @@ import numpy as np
 
 from serialdyn.cli import CommandError
 from serialdyn.dynamics import JointForces, virtual_powers
-from serialdyn.io.output import OutputError, check_writable, csv_bytes, write_folder
+from serialdyn.io.output import OutputError, check_writable, csv_bytes, output_path, write_folder
 from serialdyn.jacobians import Singularities, point_jacobian_0, singularities
 from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.motion import Motion
@@ -49,7 +49,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Compute the actuator forces f10, f21 and torque m32 of the TTR welding robot along "
         "the paper's elliptic seam by virtual powers (eq. 20-21), and write a table, figures and a summary.",
     )
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
+    p.add_argument("--out", type=output_path, default=DEFAULT_OUT, metavar="DIR",
                    help=f"output folder (default {DEFAULT_OUT})")
     p.add_argument("--span", choices=[s.value for s in Span], default=Span.QUARTER.value,
                    help="quarter ellipse 0..T/4 as the paper's figures (default) or half ellipse 0..T/2")

@@ -41,7 +41,7 @@ from serialdyn.ik import (
     ttr_inverse_kinematics,
 )
 from serialdyn.io import DescriptionError, load_robot
-from serialdyn.io.output import OutputError, check_writable, csv_bytes, write_folder
+from serialdyn.io.output import OutputError, check_writable, csv_bytes, output_path, write_folder
 from serialdyn.jacobians import point_jacobian_0
 from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.model import BodyPoint, JointType, ModelError, Robot
@@ -70,7 +70,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_robot_arguments(p)
     p.add_argument("--seam", type=Path, required=True, metavar="SEAM.toml", help="the seam file")
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
+    p.add_argument("--out", type=output_path, default=DEFAULT_OUT, metavar="DIR",
                    help=f"output folder (default {DEFAULT_OUT})")
     w = p.add_argument_group("weaving (replaces the seam file's [weave] values)")
     w.add_argument("--weave", choices=[*(x.value for x in Pattern), "none"], metavar="PATTERN",

@@ -303,17 +303,24 @@ def _tree(reader: _Reader, links: dict[str, _Link], joints: dict[str, _Joint]) -
         raise reader.error(links[roots[1]].element, f"link {roots[1]!r}",
                            f"not connected to the root link {roots[0]!r}: the file describes "
                            f"{len(roots)} separate trees (roots: {', '.join(roots)})")
+    # One walk down from the root reaches every link of a tree; the links it misses hang on a loop.
+    # (Walking up from each link instead costs the depth per link: quadratic on long chains.)
+    children: dict[str, list[str]] = {}
+    for joint in joints.values():
+        children.setdefault(joint.parent, []).append(joint.child)
+    reached = {roots[0]}
+    stack = [roots[0]]
+    while stack:
+        for child in children.get(stack.pop(), ()):
+            if child not in reached:
+                reached.add(child)
+                stack.append(child)
     for link_name in links:
-        seen = {link_name}
-        current = link_name
-        while current in parent_of:
-            current = parent_of[current].parent
-            if current in seen:
-                joint = parent_of[link_name]
-                raise reader.error(joint.element, f"joint {joint.name!r}",
-                                   f"link {link_name!r} is on a closed loop of joints, not connected to the root "
-                                   f"link {roots[0]!r}")
-            seen.add(current)
+        if link_name not in reached:
+            joint = parent_of[link_name]
+            raise reader.error(joint.element, f"joint {joint.name!r}",
+                               f"link {link_name!r} is on a closed loop of joints, not connected to the root "
+                               f"link {roots[0]!r}")
     return parent_of
 
 
@@ -383,6 +390,9 @@ def _robot(reader: _Reader, name: str, links: dict[str, _Link], joints: dict[str
                 placement[joint.child] = placement[link] @ step
             stack.append(joint.child)
 
+    owned: dict[int, list[str]] = {}
+    for link_name, k_owner in owner.items():
+        owned.setdefault(k_owner, []).append(link_name)
     frames = [frame_on_axis(j.axis) for j in chain]
     bodies = []
     points = []
@@ -392,9 +402,7 @@ def _robot(reader: _Reader, name: str, links: dict[str, _Link], joints: dict[str
         orientation = parent_frame.T @ at_parent.rotation @ frames[k]
         offset = parent_frame.T @ at_parent.p
         parts = []
-        for link_name, k_owner in owner.items():
-            if k_owner != k:
-                continue
+        for link_name in owned.get(k, ()):
             link, place = links[link_name], placement[link_name]
             parts.append((link.mass, place.p + place.rotation @ link.com,
                           place.rotation @ link.inertia_com @ place.rotation.T))
