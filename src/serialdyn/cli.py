@@ -75,8 +75,9 @@ def _unexpected(exc: BaseException) -> tuple[str, int]:
     from serialdyn.io import DescriptionError
     from serialdyn.io.output import OutputError
     from serialdyn.model import ModelError
+    from serialdyn.resources import ResourceError
 
-    if isinstance(exc, (DescriptionError, ModelError, OutputError)):
+    if isinstance(exc, (DescriptionError, ModelError, OutputError, ResourceError)):
         return f"error: {exc}", 2
     if isinstance(exc, MemoryError):
         return ("error: out of memory; reduce the number of samples (--samples, --rate, a faster seam "

@@ -291,6 +291,9 @@ def symbolic_model(robot: Robot, symbols: str | Iterable[str] = "none") -> Symbo
     -------
     SymbolicModel
     """
+    from serialdyn.resources import check_symbolic_size
+
+    check_symbolic_size(robot)
     table = _robot_parameters(robot)
     chosen = _choose(symbols, table, PARAMETER_GROUPS)
     syms = {name: sympy.Symbol(name) for name in chosen}

@@ -25,6 +25,7 @@ from serialdyn.dynamics.forward import bias_forces, mass_matrix
 from serialdyn.model import JointType, Robot
 from serialdyn.motion import Motion
 from serialdyn.oracles import ORACLES, NotApplicable
+from serialdyn.resources import SYMBOLIC_MAX_JOINTS
 
 CHECK_RTOL = 1e-10
 """Largest relative disagreement accepted: max |a - b| over samples and joints, divided by the
@@ -123,6 +124,10 @@ def evaluate(robot: Robot, motion: Motion) -> tuple[list[Comparison], list[str]]
             skipped.append(f"{method.value}: derived for at most {lagrange_module().MAX_JOINTS} joints, "
                            f"the robot has {robot.n}")
             continue
+        if method is Method.GENERATED and robot.n > SYMBOLIC_MAX_JOINTS:
+            skipped.append(f"{method.value}: the symbolic derivation is limited to {SYMBOLIC_MAX_JOINTS} joints, "
+                           f"the robot has {robot.n}")
+            continue
         forces[method.value] = function(robot, motion).Q
         if method is Method.LAGRANGE:
             model = lagrange_module().lagrange_model(robot)
@@ -146,6 +151,8 @@ def evaluate(robot: Robot, motion: Motion) -> tuple[list[Comparison], list[str]]
 def run(args: argparse.Namespace) -> int:
     if args.samples < 1:
         raise CommandError(f"--samples must be at least 1, got {args.samples}")
+    if not 0 <= args.seed < 2**128:
+        raise CommandError(f"--seed: expected a whole number from 0 to 2**128 - 1, got {args.seed}")
     robot = robot_from_args(args)
     motion = random_states(robot, args.samples, args.seed)
     comparisons, skipped = evaluate(robot, motion)

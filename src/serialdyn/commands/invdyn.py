@@ -14,6 +14,7 @@ from serialdyn.io import DescriptionError
 from serialdyn.io.motion_csv import read_motion_csv
 from serialdyn.io.output import OutputError, csv_bytes, output_path, write_file
 from serialdyn.motion import MotionError
+from serialdyn.resources import ResourceError
 
 
 def register(subparsers) -> None:
@@ -46,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(str(exc)) from None
     try:
         forces = inverse_dynamics(robot, motion, args.method)
-    except FloatingPointError as exc:
+    except (FloatingPointError, ResourceError) as exc:
         raise CommandError(str(exc)) from None
     columns = ["t"] + [f"Q{j + 1}" for j in range(robot.n)]
     try:

@@ -18,12 +18,20 @@ def published_rne(n: int) -> tuple[int, int]:
 def table(robot: Robot) -> str:
     """The operation-count table of ``robot`` as plain text."""
     from serialdyn.codegen import inverse_dynamics_program, program_op_count, recursion_op_count
+    from serialdyn.resources import ResourceError
 
     raw = recursion_op_count(robot)
-    gen = program_op_count(inverse_dynamics_program(robot))
+    try:
+        gen = program_op_count(inverse_dynamics_program(robot))
+    except ResourceError as exc:
+        gen, skipped = None, f"generated kernel: not derived: {exc}"
+    else:
+        skipped = None
     joints = ", ".join(b.joint.value for b in robot.bodies)
     rows = [("evaluation", "add", "mul", "div", "neg", "sin/cos")]
     for label, c in (("raw recursion (numeric path)", raw), ("generated kernel (CSE)", gen)):
+        if c is None:
+            continue
         rows.append((label, *(str(x) for x in (c.additions, c.multiplications, c.divisions, c.negations, c.trig))))
     mul, add = published_rne(robot.n)
     rows.append((f"published RNE, n = {robot.n} (150n-48 mul, 131n-48 add)", str(add), str(mul), "-", "-", "-"))
@@ -33,6 +41,8 @@ def table(robot: Robot) -> str:
         lines.append("  ".join(c.ljust(widths[0]) if j == 0 else c.rjust(widths[j]) for j, c in enumerate(r)))
         if i == 0:
             lines.append("  ".join("-" * w for w in widths))
+    if skipped:
+        lines += ["", skipped]
     lines += [
         "",
         "raw recursion: the operations kinematics.chain_state and virtual_powers_components perform per",

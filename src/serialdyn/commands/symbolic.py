@@ -102,6 +102,8 @@ def run(args: argparse.Namespace) -> int:
     symbols = _symbol_list(args.symbols)
     digits = args.digits if args.digits > 0 else None
     if args.robot == "ttr":
+        if args.tip or args.lock:
+            raise CommandError("--tip and --lock choose the chain of a URDF file; the TTR robot is one chain")
         text = ttr_document(args.format, symbols, digits)
     else:
         text = robot_document(robot_from_args(args), args.format, symbols, digits)

@@ -14,6 +14,7 @@ from serialdyn.io.output import OutputError, check_writable, csv_bytes, output_p
 from serialdyn.jacobians import Singularities, point_jacobian_0, singularities
 from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.motion import Motion
+from serialdyn.resources import check_memory
 from serialdyn.robots.ttr import (
     FORCE_NAMES,
     JOINT_NAMES,
@@ -216,6 +217,8 @@ def run(args: argparse.Namespace) -> int:
     params = parse_overrides(args.set)
     if args.samples is not None and args.samples < 1:
         raise CommandError(f"--samples: expected a whole number >= 1, got {args.samples}")
+    if args.samples is not None:
+        check_memory(args.samples, len(JOINT_NAMES), "--samples")
     try:
         check_writable(args.out)
     except OutputError as exc:

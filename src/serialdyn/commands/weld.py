@@ -199,8 +199,15 @@ def compute(robot: Robot | str, spec: WeldSpec, point: str | None = None, ik: st
     weave = spec.weave
     j_weave = None
     if weave is not None and weave.mode is WeaveMode.JOINT:
-        j_weave = joint_index(robot, weave.joint)
-    t = sample_times(spec.law.duration, spec.sample_rate)
+        try:
+            j_weave = joint_index(robot, weave.joint)
+        except CommandError as exc:
+            raise CommandError(f"{spec.locations.get('weave.joint', spec.source)}: {exc}") from None
+    initial = spec.tool.initial
+    if initial is not None and len(initial) != robot.n:
+        raise CommandError(f"{spec.locations.get('tool.initial', spec.source)}: expected {robot.n} joint values "
+                           f"({', '.join(robot.joint_names)}), got {len(initial)}")
+    t = sample_times(spec.law.duration, spec.sample_rate, joints=robot.n)
     mode = weave.mode if weave is not None else WeaveMode.GEOMETRIC
 
     def path_at(times: np.ndarray, side: str = "right") -> WeldPath:

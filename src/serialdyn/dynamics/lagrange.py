@@ -264,7 +264,9 @@ class _Constants:
 def lagrange_model(robot: Robot) -> LagrangeModel:
     """Derive (or fetch from the in-memory cache) the Lagrange model of ``robot``."""
     if robot.n > MAX_JOINTS:
-        raise ValueError(
+        from serialdyn.resources import ResourceError
+
+        raise ResourceError(
             f"robot {robot.name!r} has {robot.n} joints; the symbolic Lagrange method is limited to "
             f"{MAX_JOINTS} joints (use {Method.NEWTON_EULER.value!r} or {Method.VIRTUAL_POWERS.value!r})"
         )

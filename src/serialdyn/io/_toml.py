@@ -133,6 +133,8 @@ class Source:
             line = int(found.group(1)) if found else None
             what = _TOML_POSITION.sub("", message).strip()
             raise DescriptionError(f"invalid TOML: {what}", file=path, line=line) from None
+        except RecursionError:
+            raise DescriptionError("invalid TOML: nested too deeply for the reader", file=path) from None
         self.lines = TomlLines(text)
 
     def error(self, path: Path_, element: str | None, what: str) -> DescriptionError:

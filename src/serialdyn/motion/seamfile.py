@@ -95,6 +95,9 @@ class WeldSpec:
     weave: WeaveSpec | None
     tool: ToolSpec
     sample_rate: float
+    locations: Mapping[str, str] = field(default_factory=dict, compare=False)
+    """Where values checked only against a robot came from: ``"weave.joint"``, ``"tool.initial"`` ->
+    ``FILE:LINE: [table] key`` or the command-line option, for errors found later."""
 
 
 class _Locator:
@@ -176,6 +179,10 @@ class _Table:
         name = f"[{_table_name(self.path)}]" if self.path else "top level"
         return SeamFileError(f"{where}: {name}{' ' + key if key else ''}: {msg}")
 
+    def where(self, key: str) -> str:
+        """``FILE:LINE: [table] key``, or the option that gave the value."""
+        return str(self.error(key, "")).removesuffix(": ")
+
     def check_keys(self, allowed) -> None:
         allowed = set(allowed)
         for key in self.data:
@@ -193,7 +200,8 @@ class _Table:
             raise self.error(None, f"missing key {key!r}: expected {what}")
         return self.data[key]
 
-    def number(self, key: str, what: str, default=None, minimum: float | None = None, strict: bool = False):
+    def number(self, key: str, what: str, default=None, minimum: float | None = None, strict: bool = False,
+               maximum: float | None = None):
         if key not in self.data:
             if default is None:
                 raise self.error(None, f"missing key {key!r}: expected {what}")
@@ -205,10 +213,13 @@ class _Table:
         if not math.isfinite(x) or (minimum is not None and (x <= minimum if strict else x < minimum)):
             bound = "" if minimum is None else f" {'>' if strict else '>='} {minimum:g}"
             raise self.error(key, f"expected {what}: a finite number{bound}, got {value!r}")
+        if maximum is not None and x > maximum:
+            raise self.error(key, f"expected {what}: at most {maximum:g}, got {value!r}")
         return x
 
-    def optional_number(self, key: str, what: str, minimum: float | None = None, strict: bool = False):
-        return self.number(key, what, minimum=minimum, strict=strict) if key in self.data else None
+    def optional_number(self, key: str, what: str, minimum: float | None = None, strict: bool = False,
+                        maximum: float | None = None):
+        return self.number(key, what, minimum=minimum, strict=strict, maximum=maximum) if key in self.data else None
 
     def vec3(self, key: str, what: str = "3 numbers [x, y, z] in m, T0", required: bool = True):
         if key not in self.data:
@@ -338,10 +349,10 @@ def _weave(t: _Table) -> WeaveSpec | None:
         raise t.error("width", "give either width (edge to edge) or amplitude (half the width), not both")
     if t.has("width"):
         amplitude = 0.5 * t.number("width", "the weave's width, edge to edge (m, or rad on a revolute joint)",
-                                   minimum=0.0, strict=True)
+                                   minimum=0.0, strict=True, maximum=2 * MAX_AMPLITUDE)
     else:
         amplitude = t.number("amplitude", "the weave's amplitude, half its width (m, or rad on a revolute joint)",
-                             minimum=0.0, strict=True)
+                             minimum=0.0, strict=True, maximum=MAX_AMPLITUDE)
     if t.has("frequency") == t.has("cycle"):
         raise t.error(None, "expected exactly one of 'frequency' (cycles per second) and 'cycle' "
                             "(m of seam per cycle)")
@@ -357,8 +368,9 @@ def _weave(t: _Table) -> WeaveSpec | None:
     try:
         weave = Weave(
             Pattern(pattern), amplitude,
-            frequency=t.optional_number("frequency", "cycles per second", minimum=0.0, strict=True),
-            cycle=t.optional_number("cycle", "m of seam per cycle", minimum=0.0, strict=True),
+            frequency=t.optional_number("frequency", "cycles per second", minimum=0.0, strict=True,
+                                        maximum=MAX_FREQUENCY),
+            cycle=t.optional_number("cycle", "m of seam per cycle", minimum=MIN_CYCLE),
             dwell=t.number("dwell", "the time at each edge, s", default=0.0, minimum=0.0),
             smoothing=t.number("smoothing", "the blended fraction of each transfer, 0 to 0.5", default=0.0,
                                minimum=0.0),
@@ -368,6 +380,16 @@ def _weave(t: _Table) -> WeaveSpec | None:
     except WeaveError as exc:
         raise t.error(None, str(exc)) from None
     return WeaveSpec(weave, mode, joint)
+
+
+MAX_AMPLITUDE = 1e3
+"""Largest weave amplitude, m or rad: beyond it the weave's accelerations overflow."""
+
+MAX_FREQUENCY = 1e4
+"""Largest weave frequency, 1/s (a weld torch weaves at a few Hz; (2 pi f)^2 overflows near 1e154)."""
+
+MIN_CYCLE = 1e-6
+"""Shortest weave cycle along the seam, m."""
 
 
 def _tool(t: _Table | None) -> ToolSpec:
@@ -415,6 +437,8 @@ def parse_weld(text: str, source: str = "<text>", overrides: Mapping[str, Mappin
         m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
         where = f"{source}:{m.group(1)}" if m else source
         raise SeamFileError(f"{where}: not valid TOML: {msg}") from None
+    except RecursionError:
+        raise SeamFileError(f"{source}: not valid TOML: nested too deeply for the reader") from None
     loc = _Locator(text)
     root = _Table(data, (), source, loc)
     root.check_keys(("title", "seam", "time", "weave", "tool"))
@@ -445,14 +469,17 @@ def parse_weld(text: str, source: str = "<text>", overrides: Mapping[str, Mappin
     law = _law(time, seam)
     rate = time.number("sample_rate", "samples per second", default=DEFAULT_SAMPLE_RATE, minimum=0.0, strict=True)
     weave = _weave(tables["weave"]) if tables["weave"] is not None else None
-    return WeldSpec(source, title, seam, law, weave, _tool(tables["tool"]), rate)
+    locations = {f"{name}.{key}": tables[name].where(key) for name, key in (("weave", "joint"), ("tool", "initial"))
+                 if tables[name] is not None and tables[name].has(key)}
+    return WeldSpec(source, title, seam, law, weave, _tool(tables["tool"]), rate, locations)
 
 
 def load_weld(path, overrides: Mapping[str, Mapping] | None = None) -> WeldSpec:
     """A weld from a seam file (see :func:`parse_weld`)."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        # utf-8-sig: editors on Windows start a UTF-8 file with a byte-order mark, as robot files may.
+        text = path.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise SeamFileError(f"{path}: no such seam file") from None
     except (OSError, UnicodeDecodeError) as exc:

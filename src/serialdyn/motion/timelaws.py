@@ -19,6 +19,7 @@ import numpy as np
 
 from serialdyn.motion.paper import ScalarLaw
 from serialdyn.motion.seams import Side, locate
+from serialdyn.resources import check_memory
 
 
 class TimeLawError(ValueError):
@@ -217,12 +218,16 @@ class PaperLaw:
         return ScalarLaw(self.theta0 + w * t, np.full_like(t, w), np.zeros_like(t))
 
 
-def sample_times(duration: float, rate: float) -> np.ndarray:
+def sample_times(duration: float, rate: float, joints: int | None = None) -> np.ndarray:
     """``round(duration * rate) + 1`` evenly spaced times over ``0..duration``, both ends included, s.
 
     ``rate`` is in samples per second; the seed paper's quarter ellipse (8 s) at 100 per second gives
-    the same 801 samples as ``serialdyn ttr``.
+    the same 801 samples as ``serialdyn ttr``. With ``joints``, a run of that many joints over these
+    samples that cannot fit in memory raises :class:`serialdyn.resources.ResourceError` first.
     """
     rate = _number(rate, "sample_rate", strict=True)
     n = round(duration * rate) + 1
+    if joints is not None:
+        check_memory(n, joints, f"the samples: a lower sample rate (--rate, [time] sample_rate), a higher "
+                                f"speed or a shorter seam (the motion lasts {duration:.6g} s)")
     return np.linspace(0.0, duration, max(n, 2))

@@ -13,6 +13,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 from enum import StrEnum
+from typing import ClassVar
 
 import numpy as np
 
@@ -92,8 +93,19 @@ class TTRParameters:
 
     _POSITIVE = ("l3", "T")
     _NON_NEGATIVE = ("l1", "l2", "r", "m1", "m2", "m3", "nu", "g")
+    _RANGES: ClassVar[dict[str, tuple[float, float, str]]] = {
+               "l1": (0.0, 1e3, "m"), "l2": (0.0, 1e3, "m"), "l3": (1e-6, 1e3, "m"), "r": (0.0, 1e3, "m"),
+               "m1": (0.0, 1e6, "kg"), "m2": (0.0, 1e6, "kg"), "m3": (0.0, 1e6, "kg"), "J3": (0.0, 1e12, "kg m^2"),
+               "T": (1e-3, 1e7, "s"), "nu": (0.0, 1e4, "1/s"), "phi_star": (-math.pi, math.pi, "rad"),
+               "g": (0.0, 1e3, "m/s^2")}
+    """Valid ranges: beyond them no robot is meant, and products such as l3^2 m3 nu^2 overflow."""
 
     def __post_init__(self) -> None:
+        for name, (low, high, unit) in self._RANGES.items():
+            value = getattr(self, name)
+            if isinstance(value, (int, float)) and not isinstance(value, bool) and not low <= value <= high:
+                raise ParameterError(f"parameter {name}: {value:g} {unit} is out of the valid range "
+                                     f"[{low:g}, {high:g}] {unit}")
         if self.J3 is None:
             object.__setattr__(self, "J3", self.m3 * self.l3**2 / 3.0)
         for f in dataclasses.fields(self):
