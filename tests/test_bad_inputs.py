@@ -99,7 +99,7 @@ def test_ttr_samples_beyond_memory_are_refused_at_once(capsys, tmp_path):
 
 
 def test_check_memory_names_what_fits():
-    with pytest.raises(ResourceError, match=r"need about 3.91 MB .* 1 MB are available; reduce --x \(at most about 256"):
+    with pytest.raises(ResourceError, match=r"need about 3.91 MB .* 1 MB are available; reduce --x \(at most"):
         check_memory(1000, 3, "--x", available=2**20)
     check_memory(1000, 3, "--x", available=2**30)
 

@@ -82,7 +82,7 @@ def test_lock_option_reaches_the_urdf_loader(run, tmp_path, capsys):
     motion_csv = write_motion(tmp_path / "motion.csv", motion, header)
     out = tmp_path / "forces.csv"
     assert run("invdyn", path, "--motion", motion_csv, "--out", out) == 2
-    assert "mimic joints are not supported" in capsys.readouterr().err
+    assert "the tree branches" in capsys.readouterr().err
     assert run("invdyn", path, "--motion", motion_csv, "--out", out, "--lock", "panda_finger_joint1=0",
                "--lock", "panda_finger_joint2=0") == 0
     assert read_forces(out)[1].shape == (3, 8)

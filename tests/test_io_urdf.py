@@ -14,6 +14,7 @@ from scipy.spatial.transform import Rotation
 from serialdyn.dynamics import virtual_powers
 from serialdyn.io import DescriptionError, load_robot
 from serialdyn.io._geometry import frame_on_axis, rpy_matrix
+from serialdyn.io.errors import DescriptionWarning
 from serialdyn.kinematics import point_kinematics
 from serialdyn.model import JointType, inertia_about_origin
 from serialdyn.motion import Motion
@@ -86,23 +87,33 @@ def test_ur5_against_pinocchio():
     assert_rel_close(point_kinematics(robot, motion, "tool0").position_0, np.array(expected), RTOL_ROUNDING, "tool0")
 
 
-def test_panda_with_its_mimic_finger_is_rejected():
+def test_panda_without_a_tip_names_every_branch_at_once():
     path = robot_data(PANDA)
     with pytest.raises(DescriptionError) as info:
         load_robot(path)
     err = info.value
     assert err.element == "joint 'panda_finger_joint2'"
-    assert "mimic joints are not supported" in str(err) and "lock" in str(err)
-    assert "<mimic" in path.read_text().splitlines()[err.line - 1]
+    assert "the tree branches" in str(err) and "--tip LINK" in str(err) and "panda_rightfinger" in str(err)
 
 
-def test_panda_chain_to_the_hand_must_lock_the_other_finger():
+def test_panda_chain_ending_in_the_mimic_finger_is_refused_in_cli_syntax():
     path = robot_data(PANDA)
-    with pytest.raises(DescriptionError, match="not on the chain from the root link to tip link 'panda_hand_tcp'") \
-            as info:
-        load_robot(path, tip="panda_hand_tcp", lock={"panda_finger_joint2": 0.0})
-    assert info.value.element == "joint 'panda_finger_joint1'"
-    assert 'name="panda_finger_joint1"' in path.read_text().splitlines()[info.value.line - 1]
+    with pytest.warns(DescriptionWarning, match="locked at 0 .*: panda_finger_joint1"), \
+            pytest.raises(DescriptionError, match="follows joint 'panda_finger_joint1'; lock it with "
+                                                  "--lock panda_finger_joint2=0") as info:
+        load_robot(path, tip="panda_rightfinger")
+    assert "<mimic" in path.read_text().splitlines()[info.value.line - 1]
+
+
+def test_panda_chain_to_the_hand_locks_the_other_finger_at_zero_with_a_note():
+    path = robot_data(PANDA)
+    with pytest.warns(DescriptionWarning, match=r"1 joint\(s\) off the chain to tip link 'panda_hand_tcp' locked at 0 "
+                                                r"\(override with --lock JOINT=VALUE\): panda_finger_joint1"):
+        robot = load_robot(path, tip="panda_hand_tcp", lock={"panda_finger_joint2": 0.0})
+    both = load_robot(path, tip="panda_hand_tcp", lock={"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0})
+    assert robot.n == 7
+    for a, b in zip(robot.bodies, both.bodies, strict=True):
+        np.testing.assert_array_equal(a.inertia, b.inertia)
 
 
 @pytest.mark.parametrize("lock", [{"panda_finger_joint1": 0.01, "panda_finger_joint2": 0.03},
@@ -319,15 +330,26 @@ def test_malformed_urdf_names_element_and_line(tmp_path, edit, marker, element, 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
     ({"lock": {"j9": 0.0}}, "lock 'j9': no joint named 'j9'"),
-    ({"lock": {"l2_to_tool": 0.0}}, "a fixed joint cannot be locked"),
     ({"lock": {"j1": float("nan")}}, "expected a finite number"),
     ({"tip": "hand"}, "tip 'hand': no link of that name"),
     ({"tip": "base", "lock": {"j1": 0.0, "j2": 0.0}}, "no moving joint between the root link and tip link 'base'"),
-    ({"tip": "l1"}, "joint 'j2': not on the chain from the root link to tip link 'l1'"),
 ])
 def test_bad_tip_and_lock_options(tmp_path, kwargs, message):
     with pytest.raises(DescriptionError, match=message.replace("(", r"\(").replace(")", r"\)")):
         load_robot(write(tmp_path, SMALL), **kwargs)
+
+
+def test_locking_a_fixed_joint_holds_what_is_held(tmp_path):
+    path = write(tmp_path, SMALL)
+    locked, plain = load_robot(path, lock={"l2_to_tool": 0.3}), load_robot(path)
+    for a, b in zip(locked.bodies, plain.bodies, strict=True):
+        np.testing.assert_array_equal(a.inertia, b.inertia)
+
+
+def test_a_tip_before_the_last_joint_locks_the_rest_with_a_note(tmp_path):
+    with pytest.warns(DescriptionWarning, match="locked at 0 .*: j2"):
+        robot = load_robot(write(tmp_path, SMALL), tip="l1")
+    assert robot.n == 1
 
 
 def test_locked_joint_is_merged_at_its_value(tmp_path):

@@ -14,6 +14,7 @@ import os
 import signal
 import sys
 import threading
+import warnings
 
 from serialdyn import __version__
 
@@ -92,7 +93,28 @@ def _unexpected(exc: BaseException) -> tuple[str, int]:
     return f"internal error: {type(exc).__name__}: {exc}"[:500] + " (run again with --debug for the traceback)", 1
 
 
+def _show_warning(prog: str):
+    def show(message, category, filename, lineno, file=None, line=None):
+        from serialdyn.io.errors import DescriptionWarning
+
+        kind = "note" if issubclass(category, DescriptionWarning) else f"warning: {category.__name__}"
+        print(f"{prog}: {kind}: {message}", file=sys.stderr)
+
+    return show
+
+
 def main(argv: list[str] | None = None) -> int:
+    """Run the command line ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
+    with warnings.catch_warnings():
+        from serialdyn.io.errors import DescriptionWarning
+
+        warnings.simplefilter("always", DescriptionWarning)
+        first = next((a for a in (sys.argv[1:] if argv is None else argv) if not a.startswith("-")), "")
+        warnings.showwarning = _show_warning(f"serialdyn {first}" if first in COMMANDS else "serialdyn")
+        return _main(argv)
+
+
+def _main(argv: list[str] | None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     argv, debug = _split_debug(argv)
     debug = debug or os.environ.get(DEBUG_ENV, "") not in ("", "0")

@@ -23,7 +23,14 @@ ORTHONORMAL_ATOL = 1e-9
 """Largest entry of ``a a^T - I`` accepted for a constant rotation."""
 
 INERTIA_RTOL = 1e-9
-"""Inertia checks (symmetry, positivity, triangle inequality) are relative to the trace."""
+"""Inertia checks (symmetry, positivity, triangle inequality) are relative to the body's scale
+(see :func:`inertia_tolerance`)."""
+
+INERTIA_SIZE_FLOOR = 1e-3
+"""Smallest body size, m, in the scale of an inertia's tolerance: a body is at least a millimetre."""
+
+INERTIA_ATOL = 1e-30
+"""Absolute floor of an inertia's tolerance, kg m^2: for massless links carrying rounding only."""
 
 STANDARD_GRAVITY = 9.81
 """The seed paper's g, in m/s^2."""
@@ -151,27 +158,60 @@ class Body:
         return inertia_about_com(self.mass, self.com, self.inertia)
 
 
-def _check_inertia(what: str, mass: float, com: np.ndarray, inertia: np.ndarray) -> None:
-    scale = max(float(np.trace(inertia)), mass * float(com @ com), 1e-300)
-    asym = np.abs(inertia - inertia.T).max()
-    if asym > INERTIA_RTOL * scale:
-        raise ModelError(f"{what}: inertia is not symmetric (|I - I^T| = {asym:.3g}): {inertia.tolist()}")
-    about_com = inertia_about_com(mass, com, 0.5 * (inertia + inertia.T))
-    principal = np.linalg.eigvalsh(about_com)
-    tol = INERTIA_RTOL * scale
+def inertia_tolerance(mass: float, com, inertia_com) -> float:
+    """Rounding allowed in an inertia's checks, kg m^2: :data:`INERTIA_RTOL` of the body's own scale,
+    its trace or its mass times its size squared (the distance of the centre of mass, at least
+    :data:`INERTIA_SIZE_FLOOR`), whichever is larger, plus :data:`INERTIA_ATOL`.
+
+    An exported inertia of all zeros but a product of 2.4e-35 kg m^2 on a 1.3 kg link is rounding,
+    not a fault; a tolerance relative to a zero trace alone would call it one.
+    """
+    c = np.asarray(com, dtype=float)
+    size2 = max(float(c @ c), INERTIA_SIZE_FLOOR**2)
+    scale = max(float(np.trace(np.asarray(inertia_com, dtype=float))), float(mass) * size2, 0.0)
+    return INERTIA_RTOL * scale + INERTIA_ATOL
+
+
+def inertia_fault(mass: float, com, inertia_com) -> str | None:
+    """What makes an inertia about the centre of mass non-physical, or None: asymmetry, a negative
+    principal moment, or a violated triangle inequality (each moment <= the sum of the other two),
+    named as it is, beyond :func:`inertia_tolerance`."""
+    inertia_com = np.asarray(inertia_com, dtype=float)
+    tol = inertia_tolerance(mass, com, inertia_com)
+    asym = float(np.abs(inertia_com - inertia_com.T).max())
+    if asym > tol:
+        return f"it is not symmetric (|I - I^T| = {asym:.3g} kg m^2)"
+    if not (inertia_com[0, 1] or inertia_com[0, 2] or inertia_com[1, 2]):
+        principal = np.sort(np.diag(inertia_com))
+    else:
+        principal = np.linalg.eigvalsh(0.5 * (inertia_com + inertia_com.T))
     moments = ", ".join(f"{x:.6g}" for x in principal)
     if principal.min() < -tol:
-        raise ModelError(
-            f"{what}: inertia about the centre of mass is not positive semi-definite "
-            f"(principal moments {moments} kg m^2; Body.inertia is about the origin O_k: an inertia about "
-            f"the centre of mass must first be moved with inertia_about_origin)"
-        )
+        return (f"principal moments {moments} kg m^2 about the centre of mass: {principal.min():.6g} is negative "
+                f"(beyond the rounding {tol:.3g} kg m^2 of this body)")
     a, b, c = np.sort(principal)
     if c > a + b + tol:
+        return (f"principal moments about the centre of mass {moments} kg m^2 violate the triangle inequality "
+                f"{c:.6g} <= {a:.6g} + {b:.6g} (no rigid body has them)")
+    return None
+
+
+def _check_inertia(what: str, mass: float, com: np.ndarray, inertia: np.ndarray) -> None:
+    scale = max(float(np.trace(inertia)), mass * float(com @ com), 0.0)
+    asym = np.abs(inertia - inertia.T).max()
+    if asym > INERTIA_RTOL * scale + INERTIA_ATOL:
+        raise ModelError(f"{what}: inertia is not symmetric (|I - I^T| = {asym:.3g}): {inertia.tolist()}")
+    about_com = inertia_about_com(mass, com, 0.5 * (inertia + inertia.T))
+    fault = inertia_fault(mass, com, about_com)
+    if fault is None:
+        return
+    if "negative" in fault:
         raise ModelError(
-            f"{what}: inertia is not physically realisable: principal moments about the centre "
-            f"of mass {moments} kg m^2 violate the triangle inequality {c:.6g} <= {a:.6g} + {b:.6g}"
+            f"{what}: inertia about the centre of mass is not positive semi-definite ({fault}; Body.inertia "
+            f"is about the origin O_k: an inertia about the centre of mass must first be moved with "
+            f"inertia_about_origin)"
         )
+    raise ModelError(f"{what}: inertia is not physically realisable: {fault}")
 
 
 @dataclass(frozen=True)

@@ -90,14 +90,21 @@ def frame_on_axis(axis: np.ndarray) -> np.ndarray:
     return np.column_stack([x, np.cross(z, x), z])
 
 
+_EYE = np.eye(3)
+_EYE.flags.writeable = False
+_ZERO = np.zeros(3)
+_ZERO.flags.writeable = False
+
+
 class Transform:
     """A rigid transform ``(R, p)``: child frame orientation and origin in the parent frame."""
 
     __slots__ = ("p", "rotation")
 
     def __init__(self, rotation: np.ndarray | None = None, p: np.ndarray | None = None):
-        self.rotation = np.eye(3) if rotation is None else np.asarray(rotation, dtype=float)
-        self.p = np.zeros(3) if p is None else np.asarray(p, dtype=float)
+        # Shared read-only defaults: a large file has tens of thousands of plain offsets.
+        self.rotation = _EYE if rotation is None else np.asarray(rotation, dtype=float)
+        self.p = _ZERO if p is None else np.asarray(p, dtype=float)
 
     def __matmul__(self, other: Transform) -> Transform:
         return Transform(self.rotation @ other.rotation, self.p + self.rotation @ other.p)

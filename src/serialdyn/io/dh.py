@@ -22,7 +22,6 @@ with ``(a', alpha')`` those of row k-1 (standard) or of row k (modified).
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -31,6 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from serialdyn.io import _toml as T
+from serialdyn.io._cells import number as parse_number
+from serialdyn.io._cells import split_row
 from serialdyn.io._geometry import cos_sin_degrees, cos_sin_radians, rot_x, rot_z
 from serialdyn.io._model import make_body, make_robot
 from serialdyn.io.errors import DescriptionError
@@ -190,7 +191,7 @@ def load_dh_csv(path: str | Path, text: str) -> Robot:
                                            file=path, line=number)
                 meta[key] = (value.strip(), number)
             continue
-        cells = [c.strip() for c in next(csv.reader([line]))]
+        cells = split_row(line, path, number)
         if header is None:
             header, header_line = [c.lower() for c in cells], number
         else:
@@ -274,7 +275,7 @@ def _csv_row(path, number: int, k: int, cells: dict[str, str], n_cells: int, n_h
                 raise err(f"{column}: empty cell, expected a number")
             return default
         try:
-            value = float(text)
+            value = parse_number(text)
         except ValueError:
             raise err(f"{column}: expected a number, got {text!r}") from None
         if not math.isfinite(value):

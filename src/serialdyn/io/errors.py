@@ -34,3 +34,8 @@ class DescriptionError(ValueError):
             where += f":{line}"
         parts = [where] + ([element] if element else []) + [what]
         super().__init__(": ".join(parts))
+
+
+class DescriptionWarning(UserWarning):
+    """Something a loader did on its own that the user should know: joints it locked, non-physical
+    inertias it dropped because they change no joint force. The command prints it as a note."""

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import csv
 import math
 import re
 from pathlib import Path
 
 import numpy as np
 
+from serialdyn.io._cells import number as parse_number
+from serialdyn.io._cells import split_row
 from serialdyn.io.errors import DescriptionError
 from serialdyn.model import Robot
 from serialdyn.motion import Motion
@@ -64,7 +65,7 @@ def read_motion_csv(path: str | Path, robot: Robot) -> Motion:
         line = raw.strip()
         if not line or line.startswith("#"):
             continue
-        cells = [c.strip() for c in next(csv.reader([line]))]
+        cells = split_row(line, path, number)
         if header is None:
             header, header_line = cells, number
             _check_header(path, number, header, robot, generic)
@@ -75,7 +76,7 @@ def read_motion_csv(path: str | Path, robot: Robot) -> Motion:
         values = []
         for column, cell in zip(header, cells, strict=True):
             try:
-                value = float(cell)
+                value = parse_number(cell)
             except ValueError:
                 raise DescriptionError(f"expected a number, got {cell!r}", file=path, line=number,
                                        element=f"column {column!r}") from None

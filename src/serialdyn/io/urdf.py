@@ -19,6 +19,7 @@ a ``tip`` to choose the chain), closed loops, links that are missing or not conn
 from __future__ import annotations
 
 import math
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -27,12 +28,14 @@ from xml.parsers import expat
 
 import numpy as np
 
-from serialdyn.io._geometry import Transform, axis_rotation, combine_mass, cos_sin_radians, frame_on_axis, rpy_matrix
+from serialdyn.io._geometry import Transform, axis_rotation, cos_sin_radians, frame_on_axis, rpy_matrix
 from serialdyn.io._model import make_body, make_robot
-from serialdyn.io.errors import DescriptionError
-from serialdyn.model import Body, BodyPoint, JointType, ModelError, Robot
+from serialdyn.io.errors import DescriptionError, DescriptionWarning
+from serialdyn.model import INERTIA_ATOL, INERTIA_RTOL, INERTIA_SIZE_FLOOR, BodyPoint, JointType, Robot, inertia_fault
 
 MOVING = ("revolute", "continuous", "prismatic")
+MIN_AXIS_NORM = 1e-9
+"""Shortest joint axis taken as a direction: shorter ones are typos or rounding, not unit vectors."""
 SUPPORTED = (*MOVING, "fixed")
 UNSUPPORTED = {
     "floating": "a floating joint (free-flying base) is not a serial chain on a fixed base",
@@ -47,6 +50,7 @@ class _Link:
     mass: float = 0.0
     com: np.ndarray = field(default_factory=lambda: np.zeros(3))
     inertia_com: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    inertia_el: ET.Element | None = None
 
 
 @dataclass
@@ -103,14 +107,26 @@ class _Reader:
                 raise self.error(el, element, f"<{'?' if el is None else el.tag}> needs the attribute {name!r}")
             return np.array(default, dtype=float)
         text = el.get(name, "")
+        # Plain floats first, one array at the end: a large file has hundreds of thousands of these.
         try:
-            values = np.array([float(t) for t in text.split()])
+            numbers = [float(t) for t in text.split()]
         except ValueError:
-            values = None
-        if values is None or values.shape != (count,) or not np.all(np.isfinite(values)):
+            numbers = None
+        if numbers is None or len(numbers) != count or not all(math.isfinite(x) for x in numbers):
             kind = "a number" if count == 1 else f"{count} numbers separated by spaces"
             raise self.error(el, element, f"<{el.tag} {name}=\"{text}\">: expected {kind}")
-        return values
+        return np.array(numbers)
+
+    def scalar(self, el: ET.Element, name: str, element: str) -> float:
+        """One finite number, as a Python float (the common case of ``floats``, without an array)."""
+        text = el.get(name)
+        try:
+            x = float(text)
+        except (TypeError, ValueError):
+            x = math.nan
+        if not math.isfinite(x):
+            return float(self.floats(el, name, 1, element)[0])
+        return x
 
     def one(self, el: ET.Element, tag: str, element: str, required: bool = False) -> ET.Element | None:
         found = el.findall(tag)
@@ -127,7 +143,7 @@ class _Reader:
             return Transform()
         xyz = self.floats(el, "xyz", 3, element, default=(0.0, 0.0, 0.0))
         rpy = self.floats(el, "rpy", 3, element, default=(0.0, 0.0, 0.0))
-        return Transform(rpy_matrix(rpy), xyz)
+        return Transform(rpy_matrix(rpy) if rpy.any() else None, xyz)
 
 
 def load_urdf(path: str | Path, *, tip: str | None = None, lock: Mapping[str, float] | None = None) -> Robot:
@@ -173,37 +189,61 @@ def _links(reader: _Reader) -> dict[str, _Link]:
         if inertial is not None:
             origin = reader.origin(reader.one(inertial, "origin", element), element)
             mass_el = reader.one(inertial, "mass", element, required=True)
-            mass = float(reader.floats(mass_el, "value", 1, element)[0])
+            mass = reader.scalar(mass_el, "value", element)
             inertia_el = reader.one(inertial, "inertia", element, required=True)
-            v = {k: float(reader.floats(inertia_el, k, 1, element)[0])
+            v = {k: reader.scalar(inertia_el, k, element)
                  for k in ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")}
             inertia = np.array([[v["ixx"], v["ixy"], v["ixz"]], [v["ixy"], v["iyy"], v["iyz"]],
                                 [v["ixz"], v["iyz"], v["izz"]]])
-            _check_mass(reader, mass_el, inertia_el, element, mass, inertia)
+            if mass < 0:
+                raise reader.error(mass_el, element, f"<mass value=\"{mass:g}\">: expected a mass >= 0 kg")
             link.mass = mass
             link.com = origin.p
             link.inertia_com = origin.rotation @ inertia @ origin.rotation.T
+            link.inertia_el = inertia_el
         links[link_name] = link
     if not links:
         raise reader.error(reader.root, None, "no <link> elements")
     return links
 
 
-def _check_mass(reader: _Reader, mass_el: ET.Element, inertia_el: ET.Element, element: str, mass: float,
-                inertia: np.ndarray) -> None:
-    """The model's own checks of a rigid body, reported at the URDF element."""
-    if mass < 0:
-        raise reader.error(mass_el, element, f"<mass value=\"{mass:g}\">: expected a mass >= 0 kg")
-    try:
-        Body("check", JointType.REVOLUTE, mass=mass, inertia=inertia)
-    except ModelError:
-        moments = np.linalg.eigvalsh(inertia)
-        if moments.min() < 0:
-            why = "a principal moment is negative"
-        else:
-            why = "the largest exceeds the sum of the other two (triangle inequality); no rigid body has them"
-        raise reader.error(inertia_el, element, f"<inertia> is not physically realisable: principal moments "
-                                                f"{moments.tolist()} kg m^2 about the centre of mass, {why}") from None
+def _check_inertias(reader: _Reader, links: dict[str, _Link], owner: dict[str, int]) -> None:
+    """Each link's own inertia, where it enters the chain's dynamics; a warning for the dropped ones.
+
+    Links that stay with the fixed base (the root link, a floating base's trunk, the other legs of
+    a tree) never move, so their inertia changes no joint force: a non-physical one is reported and
+    dropped rather than refused, as exported files often carry placeholders there.
+    """
+    dropped = []
+    for link in _suspects([link for link in links.values() if link.inertia_el is not None]):
+        fault = inertia_fault(link.mass, link.com, link.inertia_com)
+        if fault is None:
+            continue
+        if owner.get(link.name, -1) < 0:
+            dropped.append(f"{link.name!r} (line {reader.lines.get(link.inertia_el)}: {fault})")
+            continue
+        raise reader.error(link.inertia_el, f"link {link.name!r}", f"<inertia> is not physically realisable: {fault}")
+    if dropped:
+        warnings.warn(DescriptionWarning(
+            f"{reader.path}: non-physical inertias of links that stay with the fixed base, dropped (they change "
+            f"no joint force): {'; '.join(dropped)}"), stacklevel=3)
+
+
+def _suspects(links: list[_Link]) -> list[_Link]:
+    """The links whose inertia may fail :func:`serialdyn.model.inertia_fault`, screened for all links
+    at once with a slightly looser tolerance (large files have tens of thousands)."""
+    if not links:
+        return []
+    inertia = np.array([link.inertia_com for link in links])
+    com = np.array([link.com for link in links])
+    mass = np.array([link.mass for link in links])
+    size2 = np.maximum(np.einsum("ki,ki->k", com, com), INERTIA_SIZE_FLOOR**2)
+    # Half the tolerance: anything near it is checked exactly below.
+    tol = 0.5 * (INERTIA_RTOL * np.maximum(np.trace(inertia, axis1=1, axis2=2), mass * size2) + INERTIA_ATOL)
+    asym = np.abs(inertia - inertia.transpose(0, 2, 1)).max(axis=(1, 2))
+    moments = np.linalg.eigvalsh(0.5 * (inertia + inertia.transpose(0, 2, 1)))
+    bad = (asym > tol) | (moments[:, 0] < -tol) | (moments[:, 2] > moments[:, 0] + moments[:, 1] + tol)
+    return [links[i] for i in np.flatnonzero(bad)]
 
 
 def _joints(reader: _Reader, links: dict[str, _Link]) -> dict[str, _Joint]:
@@ -230,9 +270,13 @@ def _joints(reader: _Reader, links: dict[str, _Link]) -> dict[str, _Joint]:
         origin = reader.origin(reader.one(el, "origin", element), element)
         axis_el = reader.one(el, "axis", element)
         axis = reader.floats(axis_el, "xyz", 3, element, default=(1.0, 0.0, 0.0))
-        norm = float(np.linalg.norm(axis))
-        if kind in MOVING and not norm > 0:
-            raise reader.error(axis_el, element, "<axis xyz=\"0 0 0\">: the joint axis needs a direction")
+        # Scaled first: the norm of a subnormal axis such as 1e-320 0 0 underflows to zero.
+        big = float(np.abs(axis).max())
+        norm = big * float(np.linalg.norm(axis / big)) if big > 0 else 0.0
+        if kind in MOVING and not norm >= MIN_AXIS_NORM:
+            raise reader.error(axis_el, element, f"<axis xyz=\"{'' if axis_el is None else axis_el.get('xyz')}\">: "
+                                                 f"the joint axis needs a direction, expected a vector of length "
+                                                 f"about 1 (at least {MIN_AXIS_NORM:g})")
         joints[joint_name] = _Joint(joint_name, kind, el, ends["parent"], ends["child"], origin,
                                     axis / norm if norm > 0 else axis, _limits(reader, el, kind, element),
                                     reader.one(el, "mimic", element))
@@ -255,7 +299,7 @@ def _limits(reader: _Reader, el: ET.Element, kind: str, element: str) -> dict[st
         if limit_el.get(key) is None and required:
             raise reader.error(limit_el, element, f"<limit> needs the attribute {key!r}")
         if limit_el.get(key) is not None:
-            values[key] = float(reader.floats(limit_el, key, 1, element)[0])
+            values[key] = reader.scalar(limit_el, key, element)
     if kind != "continuous" and "lower" in values and "upper" in values and values["lower"] != values["upper"]:
         if values["lower"] > values["upper"]:
             raise reader.error(limit_el, element, f"<limit> lower {values['lower']} exceeds upper {values['upper']}")
@@ -274,15 +318,11 @@ def _check_locks(reader: _Reader, joints: dict[str, _Joint], lock: dict[str, flo
         if joint_name not in joints:
             raise reader.error(None, f"lock {joint_name!r}", f"no joint named {joint_name!r} in the file")
         joint = joints[joint_name]
-        if joint.type not in MOVING:
-            raise reader.error(joint.element, f"joint {joint_name!r}", f"lock: a {joint.type} joint cannot be locked")
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise reader.error(joint.element, f"joint {joint_name!r}", f"lock: expected a finite number, got {value!r}")
-    for joint in joints.values():
-        if joint.mimic is not None and joint.name not in lock:
-            raise reader.error(joint.mimic, f"joint {joint.name!r}",
-                               f"mimic joints are not supported (it follows joint {joint.mimic.get('joint')!r}); "
-                               f"lock it at a value, e.g. lock={{{joint.name!r}: 0.0}}")
+    # Locking a fixed joint holds what is already held.
+    for joint_name in [n for n in lock if joints[n].type not in MOVING]:
+        del lock[joint_name]
 
 
 def _tree(reader: _Reader, links: dict[str, _Link], joints: dict[str, _Joint]) -> dict[str, _Joint]:
@@ -334,7 +374,13 @@ def _path_to(link: str, parent_of: dict[str, _Joint]) -> list[_Joint]:
 
 def _chain(reader: _Reader, links: dict[str, _Link], joints: dict[str, _Joint], parent_of: dict[str, _Joint],
            lock: dict[str, float], tip: str | None) -> list[_Joint]:
-    """The moving joints from the root outwards; every other moving joint is an error."""
+    """The moving joints from the root outwards.
+
+    With ``tip``, the moving joints off the path to it are locked at zero (``lock`` adds to and
+    overrides that) and listed in a warning. Without it, every moving joint must lie on one path.
+    A ``<mimic>`` joint follows another and is no independent joint: it must be locked or off the
+    chain. Every such requirement is reported at once, in command-line syntax.
+    """
     moving = [j for j in joints.values() if j.type in MOVING and j.name not in lock]
     if tip is not None:
         if tip not in links:
@@ -345,17 +391,54 @@ def _chain(reader: _Reader, links: dict[str, _Link], joints: dict[str, _Joint], 
             raise reader.error(reader.root, None, "no moving joint (revolute, continuous or prismatic)")
         path = max((_path_to(j.child, parent_of) for j in moving), key=len)
     on_path = {j.name for j in path}
-    for joint in moving:
-        if joint.name not in on_path:
-            end = f"tip link {tip!r}" if tip is not None else f"link {path[-1].child!r}"
-            advice = (f"lock it (lock={{{joint.name!r}: value}})" if tip is not None else
-                      "choose the chain with tip=LINK and lock the joints of the other branches")
-            raise reader.error(joint.element, f"joint {joint.name!r}",
-                               f"not on the chain from the root link to {end}: the tree branches; {advice}")
+    off = [j for j in moving if j.name not in on_path]
+    if tip is not None and off:
+        for joint in off:
+            lock[joint.name] = 0.0
+        warnings.warn(DescriptionWarning(
+            f"{reader.path}: {len(off)} joint(s) off the chain to tip link {tip!r} locked at 0 (override with "
+            f"--lock JOINT=VALUE): {', '.join(j.name for j in off)}"), stacklevel=3)
+        off = []
+    mimics = [j for j in moving if j.mimic is not None and j.name in on_path]
+    if off or mimics:
+        first = (off or mimics)[0]
+        problems = []
+        if off:
+            leaves = [n for n in links if n not in {j.parent for j in joints.values()}]
+            problems.append(
+                f"the tree branches: {len(off)} moving joint(s) are not on the chain from the root link to link "
+                f"{path[-1].child!r} ({', '.join(j.name for j in off)}); choose the chain with --tip LINK "
+                f"(leaf links: {', '.join(leaves[:12])}{', ...' if len(leaves) > 12 else ''}), which locks the "
+                f"others at 0")
+        for joint in mimics:
+            problems.append(f"mimic joints are not supported: joint {joint.name!r} (line "
+                            f"{reader.lines.get(joint.mimic)}) follows joint {joint.mimic.get('joint')!r}; "
+                            f"lock it with --lock {joint.name}=0 or end the chain before it with --tip")
+        element = f"joint {first.name!r}"
+        el = first.mimic if first in mimics and not off else first.element
+        raise reader.error(el, element, "; ".join(problems))
     chain = [j for j in path if j.type in MOVING and j.name not in lock]
     if not chain:
         raise reader.error(reader.root, None, f"no moving joint between the root link and tip link {tip!r}")
     return chain
+
+
+def _combine(links: dict[str, _Link], placement: dict[str, Transform], names: list[str]
+             ) -> tuple[float, np.ndarray, np.ndarray]:
+    """Mass, centre of mass and inertia about the body frame origin of the links ``names`` (one
+    array operation for all: a body can carry tens of thousands of fixed links)."""
+    if not names:
+        return 0.0, np.zeros(3), np.zeros((3, 3))
+    m = np.array([links[n].mass for n in names])
+    rot = np.array([placement[n].rotation for n in names])
+    origin = np.array([placement[n].p for n in names])
+    c = origin + np.einsum("kij,kj->ki", rot, np.array([links[n].com for n in names]))
+    i_com = np.einsum("kij,kjl,kml->kim", rot, np.array([links[n].inertia_com for n in names]), rot)
+    # Parallel axes, as model.inertia_about_origin, for every link at once.
+    shift = (np.einsum("k,ki,ki->k", m, c, c)[:, None, None] * np.eye(3)
+             - m[:, None, None] * np.einsum("ki,kj->kij", c, c))
+    mass = float(m.sum())
+    return mass, (m @ c) / mass if mass > 0 else np.zeros(3), (i_com + shift).sum(axis=0)
 
 
 def _joint_motion(joint: _Joint, value: float) -> Transform:
@@ -390,6 +473,7 @@ def _robot(reader: _Reader, name: str, links: dict[str, _Link], joints: dict[str
                 placement[joint.child] = placement[link] @ step
             stack.append(joint.child)
 
+    _check_inertias(reader, links, owner)
     owned: dict[int, list[str]] = {}
     for link_name, k_owner in owner.items():
         owned.setdefault(k_owner, []).append(link_name)
@@ -401,14 +485,11 @@ def _robot(reader: _Reader, name: str, links: dict[str, _Link], joints: dict[str
         at_parent = placement[joint.parent] @ joint.origin
         orientation = parent_frame.T @ at_parent.rotation @ frames[k]
         offset = parent_frame.T @ at_parent.p
-        parts = []
-        for link_name in owned.get(k, ()):
-            link, place = links[link_name], placement[link_name]
-            parts.append((link.mass, place.p + place.rotation @ link.com,
-                          place.rotation @ link.inertia_com @ place.rotation.T))
+        names = owned.get(k, [])
+        for link_name in names:
             if link_name != joint.child:
-                points.append(BodyPoint(link_name, k, frames[k].T @ place.p))
-        mass, com, inertia = combine_mass(parts)
+                points.append(BodyPoint(link_name, k, frames[k].T @ placement[link_name].p))
+        mass, com, inertia = _combine(links, placement, names)
         element = f"joint {joint.name!r}"
 
         def err(what: str, joint=joint, element=element):
