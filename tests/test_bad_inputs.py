@@ -44,7 +44,7 @@ TTR_SET = [
     ("l3=1e200", "parameter l3: 1e+200 m is out of the valid range [1e-06, 1000] m"),
     ("m3=1e308", "parameter m3: 1e+308 kg is out of the valid range [0, 1e+06] kg"),
     ("r=1e308", "parameter r: 1e+308 m is out of the valid range"),
-    ("T=nan", "parameter T: nan s is out of the valid range"),
+    ("T=nan", "parameter T: expected a finite value > 0, got nan"),
 ]
 
 
@@ -138,7 +138,7 @@ def test_a_100_joint_chain_runs_where_it_can_and_says_what_it_skips(capsys, chai
     assert status == 0
     assert "not evaluated: generated: the symbolic derivation is limited to 32 joints" in out
     status, _ = run(capsys, "invdyn", chains / "c100.urdf", "--motion", chains / "m100.csv", "--out", chains / "f.csv")
-    assert status == 0 and (chains / "f.csv").read_text().startswith("t,Q1,")
+    assert status == 0 and (chains / "f.csv").read_text().startswith("t [s],j1 [N m],")
 
 
 def test_symbolic_tip_on_the_ttr_robot_is_refused(capsys):

@@ -381,6 +381,12 @@ def _swap(staging: Path, target: Path) -> None:
     _hook("swapped")
 
 
+def serialdyn_table(head: bytes) -> bool:
+    """Whether an existing file, by its first bytes, is one serialdyn may replace: empty, or a table
+    whose first column is the time ``t`` (as every table serialdyn writes)."""
+    return not head.strip() or head.startswith((b"t,", b"t [s],"))
+
+
 def write_file(path: Path, content: bytes, *, replaces: Callable[[bytes], bool] | None = None) -> None:
     """Replace the file ``path`` by ``content`` in one rename, so that it is the old file or the new.
 

@@ -103,7 +103,9 @@ class TTRParameters:
     def __post_init__(self) -> None:
         for name, (low, high, unit) in self._RANGES.items():
             value = getattr(self, name)
-            if isinstance(value, (int, float)) and not isinstance(value, bool) and not low <= value <= high:
+            # Signs and non-finite values get the checks below; this catches what overflows later.
+            if (isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+                    and value > 0 and not low <= value <= high):
                 raise ParameterError(f"parameter {name}: {value:g} {unit} is out of the valid range "
                                      f"[{low:g}, {high:g}] {unit}")
         if self.J3 is None:
@@ -168,7 +170,8 @@ def ttr_robot(params: TTRParameters | None = None) -> Robot:
         BodyPoint("G", 2, np.array([0.0, -p.l3, 0.0])),
         BodyPoint("C", 2, np.array([0.0, -p.l3 / 2.0, 0.0])),
     )
-    return Robot("ttr", bodies, gravity=np.array([0.0, 0.0, -p.g]), points=points, tip="G")
+    return Robot("ttr", bodies, gravity=np.array([0.0, 0.0, -p.g]), points=points, tip="G",
+                 actuators=FORCE_NAMES)
 
 
 SAMPLES_PER_SECOND = 100
@@ -238,7 +241,8 @@ def ttr_closed_form_forces(params: TTRParameters, motion: Motion) -> JointForces
     f10 = (p.m1 + p.m2 + p.m3) * dd10 - half * (ddphi * c - dphi**2 * s)
     f21 = (p.m2 + p.m3) * dd21
     m32 = p.J3 * ddphi + half * (p.g * s - dd10 * c)
-    return JointForces(motion.t, np.column_stack([f10, f21, m32]), "closed-form", JOINT_NAMES)
+    return JointForces(motion.t, np.column_stack([f10, f21, m32]), "closed-form", JOINT_NAMES, FORCE_NAMES,
+                       ("N", "N", "N m"))
 
 
 def ttr_paper_jacobians(params: TTRParameters, motion: Motion) -> tuple[np.ndarray, np.ndarray]:
