@@ -25,7 +25,7 @@ def test_ttr_passes_with_every_method_and_engine(capsys):
     assert cli.main(["check", "ttr", "--samples", "30", "--seed", "4"]) == 0
     out = capsys.readouterr().out
     assert "30 random states, seed 4" in out
-    assert f"relative disagreement <= {check.CHECK_RTOL:g}" in out
+    assert f"<= {check.CHECK_RTOL:g} x (largest |a| or |b| + the robot's scale" in out
     for first, second in [("virtual-powers", "newton-euler"), ("newton-euler", "lagrange"),
                           ("lagrange", "pinocchio"), ("pinocchio", "mujoco")]:
         assert any(line.startswith("Q") and first in line and second in line and line.endswith("ok")
@@ -49,7 +49,8 @@ def test_a_wrong_method_fails_with_status_1(monkeypatch, capsys):
     out = capsys.readouterr().out
     # Newton-Euler's Q disagrees with every other source of Q; its M and h are untouched.
     sources = len(METHODS) + 2
-    assert f"FAIL: {sources - 1} of {sources * (sources - 1) // 2 + 2 * 6} pairs disagree by more than 1e-10" in out
+    pairs = sources * (sources - 1) // 2 + 2 * 6
+    assert f"FAIL: {sources - 1} of {pairs} pairs disagree by more than their tolerance" in out
     assert any("newton-euler" in line and "1.000e-07" in line and line.endswith("FAIL") for line in out.splitlines())
 
 

@@ -26,10 +26,12 @@ from serialdyn.model import JointType, Robot
 from serialdyn.motion import Motion
 from serialdyn.oracles import ORACLES, NotApplicable
 from serialdyn.resources import SYMBOLIC_MAX_JOINTS
+from serialdyn.tolerance import robot_scales
 
 CHECK_RTOL = 1e-10
-"""Largest relative disagreement accepted: max |a - b| over samples and joints, divided by the
-largest |value| of either."""
+"""Largest disagreement accepted, relative to the quantity's largest |value| plus the robot's own
+scale of it (:func:`serialdyn.tolerance.robot_scales`): ``|a - b| <= CHECK_RTOL (max|a| + floor)``.
+The floor keeps rounding on a quantity that is exactly zero from counting as 100 %."""
 
 DEFAULT_SAMPLES = 100
 
@@ -54,6 +56,10 @@ class Comparison:
         Largest ``|a - b|`` over samples and entries, in the quantity's units.
     rel_err : float
         ``abs_err`` over the largest ``|a|`` or ``|b|``.
+    floor : float
+        The robot's scale of the quantity (same units), the absolute part of the tolerance.
+    scale : float
+        The largest ``|a|`` or ``|b|``, the relative part.
     """
 
     quantity: str
@@ -61,10 +67,17 @@ class Comparison:
     second: str
     abs_err: float
     rel_err: float
+    floor: float = 0.0
+    scale: float = 0.0
+
+    @property
+    def tolerance(self) -> float:
+        """Largest ``abs_err`` accepted: relative and absolute terms."""
+        return CHECK_RTOL * (self.scale + self.floor)
 
     @property
     def ok(self) -> bool:
-        return self.rel_err <= CHECK_RTOL
+        return self.abs_err <= self.tolerance
 
 
 def register(subparsers) -> None:
@@ -103,13 +116,14 @@ def random_states(robot: Robot, samples: int, seed: int) -> Motion:
     return Motion(np.arange(samples, dtype=float), q, dq, ddq)
 
 
-def compare(quantity: str, values: dict[str, np.ndarray]) -> list[Comparison]:
-    """Every pair of sources of one quantity, in the order given."""
+def compare(quantity: str, values: dict[str, np.ndarray], floor: float = 0.0) -> list[Comparison]:
+    """Every pair of sources of one quantity, in the order given; ``floor`` is the robot's scale of it."""
     out = []
     for (a, x), (b, y) in itertools.combinations(values.items(), 2):
         err = float(np.abs(x - y).max())
         scale = max(float(np.abs(x).max()), float(np.abs(y).max()))
-        out.append(Comparison(quantity, a, b, err, err / scale if scale > 0 else err))
+        out.append(Comparison(quantity, a, b, err, err / scale if scale > 0 else math.inf if err else 0.0,
+                              floor, scale))
     return out
 
 
@@ -144,7 +158,9 @@ def evaluate(robot: Robot, motion: Motion) -> tuple[list[Comparison], list[str]]
         forces[oracle.name] = engine.inverse_dynamics(motion.q, motion.dq, motion.ddq)
         masses[oracle.name] = engine.mass_matrix(motion.q)
         biases[oracle.name] = engine.bias_forces(motion.q, motion.dq)
-    comparisons = compare("Q", forces) + compare("M", masses) + compare("h", biases)
+    floors = robot_scales(robot, motion.dq, motion.ddq, PRISMATIC_RANGE)
+    comparisons = (compare("Q", forces, floors.Q) + compare("M", masses, floors.M)
+                   + compare("h", biases, floors.h))
     return comparisons, skipped
 
 
@@ -158,24 +174,24 @@ def run(args: argparse.Namespace) -> int:
     comparisons, skipped = evaluate(robot, motion)
     print(f"robot {robot.name!r}: {robot.n} joints ({', '.join(robot.joint_names)}); "
           f"{args.samples} random states, seed {args.seed}")
-    print(f"tolerance: relative disagreement <= {CHECK_RTOL:g} "
-          "(largest |a - b| over samples and entries / largest |a| or |b|)")
+    print(f"tolerance: largest |a - b| over samples and entries <= {CHECK_RTOL:g} x (largest |a| or |b| + the "
+          "robot's scale of the quantity: mass x g x reach for forces, mass x reach^2 for M)")
     print("Q: actuator forces, M: mass matrix, h: Coriolis, centrifugal and gravity forces")
     print()
     width = max(len(c.first) for c in comparisons) if comparisons else 0
     width2 = max(len(c.second) for c in comparisons) if comparisons else 0
-    print(f"{'':3}{'first':<{width}}  {'second':<{width2}}  {'max abs':>10}  {'max rel':>10}")
+    print(f"{'':3}{'first':<{width}}  {'second':<{width2}}  {'max abs':>10}  {'max rel':>10}  {'tolerance':>10}")
     for c in comparisons:
         print(f"{c.quantity:<3}{c.first:<{width}}  {c.second:<{width2}}  {c.abs_err:10.3e}  {c.rel_err:10.3e}  "
-              f"{'ok' if c.ok else 'FAIL'}")
+              f"{c.tolerance:10.3e}  {'ok' if c.ok else 'FAIL'}")
     for line in skipped:
         print(f"not evaluated: {line}")
     failed = [c for c in comparisons if not c.ok]
     print()
     if failed:
-        print(f"FAIL: {len(failed)} of {len(comparisons)} pairs disagree by more than {CHECK_RTOL:g}")
+        print(f"FAIL: {len(failed)} of {len(comparisons)} pairs disagree by more than their tolerance")
         return 1
-    print(f"ok: all {len(comparisons)} pairs agree within {CHECK_RTOL:g}")
+    print(f"ok: all {len(comparisons)} pairs agree within their tolerance")
     return 0
 
 
