@@ -34,6 +34,16 @@ INERTIA_SIZE_FLOOR = 1e-3
 INERTIA_ATOL = 1e-30
 """Absolute floor of an inertia's tolerance, kg m^2: for massless links carrying rounding only."""
 
+MAX_NUMBER = 1e12
+"""Largest magnitude of a number in a robot description (SI units); the loaders refuse larger ones,
+whose squares and products in the dynamics would overflow or lose all precision."""
+
+MAX_LENGTH = 1e6
+"""Largest offset or centre-of-mass distance of a body, m."""
+
+MAX_MASS = 1e9
+"""Largest mass of a body, kg."""
+
 STANDARD_GRAVITY = 9.81
 """The seed paper's g, in m/s^2."""
 
@@ -57,7 +67,8 @@ class JointType(StrEnum):
     REVOLUTE = "revolute"
 
 
-def _frozen_array(value, shape: tuple[int, ...], what: str) -> np.ndarray:
+def _frozen_array(value, shape: tuple[int, ...], what: str, limit: float | None = None,
+                  unit: str = "") -> np.ndarray:
     try:
         arr = np.array(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -66,6 +77,8 @@ def _frozen_array(value, shape: tuple[int, ...], what: str) -> np.ndarray:
         raise ModelError(f"{what}: expected shape {shape}, got {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ModelError(f"{what}: expected finite numbers, got {arr.tolist()}")
+    if limit is not None and arr.size and float(np.abs(arr).max()) > limit:
+        raise ModelError(f"{what}: {arr.tolist()} is out of the valid range: each |value| <= {limit:g}{unit}")
     arr.flags.writeable = False
     return arr
 
@@ -145,13 +158,15 @@ class Body:
         if det < 0:
             raise ModelError(f"{what}: rotation has determinant {det:.6g}, expected +1 (a reflection)")
         object.__setattr__(self, "rotation", rot)
-        object.__setattr__(self, "offset", _frozen_array(self.offset, (3,), f"{what}: offset"))
-        object.__setattr__(self, "com", _frozen_array(self.com, (3,), f"{what}: com"))
+        object.__setattr__(self, "offset", _frozen_array(self.offset, (3,), f"{what}: offset", MAX_LENGTH, " m"))
+        object.__setattr__(self, "com", _frozen_array(self.com, (3,), f"{what}: com", MAX_LENGTH, " m"))
         mass = float(self.mass)
         if not math.isfinite(mass) or mass < 0:
             raise ModelError(f"{what}: mass must be a finite number >= 0 kg, got {self.mass!r}")
+        if mass > MAX_MASS:
+            raise ModelError(f"{what}: mass {mass:g} kg is out of the valid range [0, {MAX_MASS:g}] kg")
         object.__setattr__(self, "mass", mass)
-        inertia = _frozen_array(self.inertia, (3, 3), f"{what}: inertia")
+        inertia = _frozen_array(self.inertia, (3, 3), f"{what}: inertia", MAX_MASS * MAX_LENGTH**2, " kg m^2")
         _check_inertia(what, mass, self.com, inertia)
         object.__setattr__(self, "inertia", inertia)
         for name in ("q_min", "q_max", "dq_max", "effort_max"):

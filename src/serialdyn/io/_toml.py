@@ -18,7 +18,7 @@ import numpy as np
 
 from serialdyn.io._geometry import ROTATIONS, cos_sin_degrees
 from serialdyn.io.errors import DescriptionError
-from serialdyn.model import inertia_about_origin
+from serialdyn.model import MAX_NUMBER, inertia_about_origin
 
 Path_ = tuple[str | int, ...]
 
@@ -126,7 +126,7 @@ class Source:
     def __init__(self, path: str | Path, text: str):
         self.path = path
         try:
-            self.data = tomllib.loads(text)
+            self.data = toml_loads(text)
         except tomllib.TOMLDecodeError as exc:
             message = str(exc)
             found = _TOML_POSITION.search(message)
@@ -197,12 +197,34 @@ def _describe(value: Any) -> str:
 Err = Callable[[str], DescriptionError]
 
 
+TOML_INT_MAX = 2**63 - 1
+"""TOML integers are 64-bit; Python's reader returns larger ones, which no float can hold."""
+
+
+def _tame(value: Any) -> Any:
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > TOML_INT_MAX:
+        return math.inf if value > 0 else -math.inf
+    if isinstance(value, dict):
+        return {k: _tame(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_tame(v) for v in value]
+    return value
+
+
+def toml_loads(text: str) -> dict:
+    """``tomllib.loads``, with integers beyond TOML's 64 bits made infinite, so that the checks of
+    finite numbers refuse them by name rather than an OverflowError deep in the model."""
+    return _tame(tomllib.loads(text))
+
+
 def number(value: Any, err: Err) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise err(f"expected a number, got {_describe(value)}")
     value = float(value)
     if not math.isfinite(value):
         raise err(f"expected a finite number, got {value}")
+    if abs(value) > MAX_NUMBER:
+        raise err(f"{value:g} is out of the valid range: |value| <= {MAX_NUMBER:g} (SI units)")
     return value
 
 

@@ -35,7 +35,15 @@ from serialdyn.io._cells import split_row
 from serialdyn.io._geometry import cos_sin_degrees, cos_sin_radians, rot_x, rot_z
 from serialdyn.io._model import make_body, make_robot
 from serialdyn.io.errors import DescriptionError
-from serialdyn.model import STANDARD_GRAVITY, BodyPoint, JointType, Robot, inertia_about_com, inertia_about_origin
+from serialdyn.model import (
+    MAX_NUMBER,
+    STANDARD_GRAVITY,
+    BodyPoint,
+    JointType,
+    Robot,
+    inertia_about_com,
+    inertia_about_origin,
+)
 
 CONVENTIONS = ("standard", "modified")
 ANGLE_UNITS = ("degrees", "radians")
@@ -280,6 +288,8 @@ def _csv_row(path, number: int, k: int, cells: dict[str, str], n_cells: int, n_h
             raise err(f"{column}: expected a number, got {text!r}") from None
         if not math.isfinite(value):
             raise err(f"{column}: expected a finite number, got {text!r}")
+        if abs(value) > MAX_NUMBER:
+            raise err(f"{column}: {text} is out of the valid range: |value| <= {MAX_NUMBER:g}")
         return value
 
     name = cells.get("name") or f"link{k + 1}"

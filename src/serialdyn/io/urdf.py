@@ -31,7 +31,16 @@ import numpy as np
 from serialdyn.io._geometry import Transform, axis_rotation, cos_sin_radians, frame_on_axis, rpy_matrix
 from serialdyn.io._model import make_body, make_robot
 from serialdyn.io.errors import DescriptionError, DescriptionWarning
-from serialdyn.model import INERTIA_ATOL, INERTIA_RTOL, INERTIA_SIZE_FLOOR, BodyPoint, JointType, Robot, inertia_fault
+from serialdyn.model import (
+    INERTIA_ATOL,
+    INERTIA_RTOL,
+    INERTIA_SIZE_FLOOR,
+    MAX_NUMBER,
+    BodyPoint,
+    JointType,
+    Robot,
+    inertia_fault,
+)
 
 MOVING = ("revolute", "continuous", "prismatic")
 MIN_AXIS_NORM = 1e-9
@@ -112,9 +121,10 @@ class _Reader:
             numbers = [float(t) for t in text.split()]
         except ValueError:
             numbers = None
-        if numbers is None or len(numbers) != count or not all(math.isfinite(x) for x in numbers):
+        if numbers is None or len(numbers) != count or not all(abs(x) <= MAX_NUMBER for x in numbers):
             kind = "a number" if count == 1 else f"{count} numbers separated by spaces"
-            raise self.error(el, element, f"<{el.tag} {name}=\"{text}\">: expected {kind}")
+            raise self.error(el, element, f"<{el.tag} {name}=\"{text}\">: expected {kind} (finite, each "
+                                          f"|value| <= {MAX_NUMBER:g})")
         return np.array(numbers)
 
     def scalar(self, el: ET.Element, name: str, element: str) -> float:
@@ -124,7 +134,7 @@ class _Reader:
             x = float(text)
         except (TypeError, ValueError):
             x = math.nan
-        if not math.isfinite(x):
+        if not abs(x) <= MAX_NUMBER:
             return float(self.floats(el, name, 1, element)[0])
         return x
 

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from serialdyn.io._toml import toml_loads
 from serialdyn.motion.seams import (
     ArcSeam,
     ChainSeam,
@@ -215,6 +216,8 @@ class _Table:
             raise self.error(key, f"expected {what}: a finite number{bound}, got {value!r}")
         if maximum is not None and x > maximum:
             raise self.error(key, f"expected {what}: at most {maximum:g}, got {value!r}")
+        if abs(x) > MAX_NUMBER:
+            raise self.error(key, f"expected {what}: a number of magnitude at most {MAX_NUMBER:g}, got {value!r}")
         return x
 
     def optional_number(self, key: str, what: str, minimum: float | None = None, strict: bool = False,
@@ -231,6 +234,8 @@ class _Table:
                 or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)
                 or not all(math.isfinite(float(v)) for v in value)):
             raise self.error(key, f"expected {what}, got {value!r}")
+        if not all(abs(float(v)) <= MAX_COORDINATE for v in value):
+            raise self.error(key, f"expected {what}, each |value| <= {MAX_COORDINATE:g}, got {value!r}")
         return np.array(value, dtype=float)
 
     def points(self, key: str, minimum: int):
@@ -239,8 +244,10 @@ class _Table:
             raise self.error(key, f"expected a list of at least {minimum} points [x, y, z] in m, got {value!r}")
         for i, p in enumerate(value):
             if (not isinstance(p, list) or len(p) != 3
-                    or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in p)):
-                raise self.error(key, f"point {i + 1}: expected [x, y, z] in m, got {p!r}")
+                    or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in p)
+                    or not all(abs(float(v)) <= MAX_COORDINATE for v in p)):
+                raise self.error(key, f"point {i + 1}: expected [x, y, z] in m (finite, each |value| <= "
+                                      f"{MAX_COORDINATE:g}), got {p!r}")
         return np.array(value, dtype=float)
 
     def string(self, key: str, choices, default=None) -> str:
@@ -382,6 +389,12 @@ def _weave(t: _Table) -> WeaveSpec | None:
     return WeaveSpec(weave, mode, joint)
 
 
+MAX_COORDINATE = 1e6
+"""Largest coordinate of a seam point or vector, m (a seam longer than 1000 km is no weld)."""
+
+MAX_NUMBER = 1e12
+"""Largest magnitude of any number of a seam file: squares and products stay finite."""
+
 MAX_AMPLITUDE = 1e3
 """Largest weave amplitude, m or rad: beyond it the weave's accelerations overflow."""
 
@@ -431,7 +444,7 @@ def parse_weld(text: str, source: str = "<text>", overrides: Mapping[str, Mappin
     a ``None`` value removes the key.
     """
     try:
-        data = tomllib.loads(text)
+        data = toml_loads(text)
     except tomllib.TOMLDecodeError as exc:
         msg = str(exc)
         m = re.search(r"\(at line (\d+), column (\d+)\)", msg)
