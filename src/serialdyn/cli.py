@@ -18,7 +18,7 @@ import warnings
 
 from serialdyn import __version__
 
-COMMANDS = ("ttr", "invdyn", "check", "weld", "symbolic", "opcount")
+COMMANDS = ("ttr", "invdyn", "check", "weld", "symbolic", "opcount", "report", "track", "sweep")
 
 DEBUG_ENV = "SERIALDYN_DEBUG"
 

@@ -10,18 +10,22 @@ all at once: a failure (an unreachable point, a joint limit, a singularity) writ
 from __future__ import annotations
 
 import argparse
+from functools import partial
 from pathlib import Path
 
 from serialdyn.cli import CommandError
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.dynamics import METHODS, Method
+from serialdyn.figures.options import add_formats_argument
 from serialdyn.ik import IKError
-from serialdyn.io.output import OutputError, check_writable, output_path
+from serialdyn.io.output import OutputError, check_writable, output_path, write_folder
 from serialdyn.model import ModelError, joint_units
 from serialdyn.motion.seamfile import SeamFileError, load_weld
 from serialdyn.motion.weaving import Pattern
+from serialdyn.report.options import add_html_argument, finish
 from serialdyn.weld import WeldError, weld
 from serialdyn.weld.pipeline import IK_CHOICES
+from serialdyn.weld.process import uniform_spec
 
 DEFAULT_OUT = Path("out/weld")
 
@@ -58,6 +62,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     m.add_argument("--speed", type=float, help="travel speed, m/s")
     m.add_argument("--ramp-time", type=float, help="time to reach the speed and to stop, s")
     m.add_argument("--rate", type=float, help="samples per second")
+    m.add_argument("--law", choices=("file", "uniform"), default="file",
+                   help="the seam file's time law, or the uniform-filling law: constant travel speed (the "
+                        "file's mean speed), the weave laid by length, so heat input and deposit per length "
+                        "are constant")
     k = p.add_argument_group("tool and inverse kinematics")
     k.add_argument("--point", help="the point that follows the seam: a robot point or O<k> (default: O3 for "
                                    "ttr, the robot's tip otherwise)")
@@ -67,6 +75,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--method", choices=[x.value for x in METHODS], default=Method.VIRTUAL_POWERS.value,
                    help="inverse-dynamics method (default: virtual powers, eq. 20-21)")
     p.add_argument("--no-figures", action="store_true", help="write the tables and the summary only")
+    add_formats_argument(p)
+    add_html_argument(p)
     p.set_defaults(func=run)
 
 
@@ -110,6 +120,12 @@ def overrides(args: argparse.Namespace) -> dict[str, dict]:
     return {"weave": weave, "time": time, "tool": tool}
 
 
+def weld_scene(result):
+    from serialdyn.report import weld_scene as scene
+
+    return scene(result)
+
+
 def run(args: argparse.Namespace) -> int:
     robot = robot_from_args(args)
     try:
@@ -120,6 +136,8 @@ def run(args: argparse.Namespace) -> int:
         spec = load_weld(args.seam, overrides(args))
     except SeamFileError as exc:
         raise CommandError(str(exc)) from None
+    if args.law == "uniform":
+        spec = uniform_spec(spec)
     try:
         result = weld(robot, spec, point=args.point, ik=args.ik, method=args.method)
     except IKError as exc:
@@ -128,7 +146,9 @@ def run(args: argparse.Namespace) -> int:
     except (WeldError, ModelError) as exc:
         raise CommandError(str(exc)) from None
     try:
-        written = result.write(args.out, figures=not args.no_figures)
+        files = finish(result.files(figures=not args.no_figures, formats=args.formats), partial(weld_scene, result),
+                       args.html)
+        written = write_folder(args.out, files)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz = result.sizing
@@ -141,5 +161,12 @@ def run(args: argparse.Namespace) -> int:
         worst = max(steps, key=lambda s: s.relative)
         print(f"continuity: forces step at {len({s.t for s in steps})} instants (largest: {worst.what} by "
               f"{worst.size:.4g} {worst.unit} at t = {worst.t:g} s, {worst.event}); see summary.md")
+    pm, dm = result.process.metrics, result.process.deposit
+    print(f"travel speed {1e3 * pm.travel_speed.min():.4g}..{1e3 * pm.travel_speed.max():.4g} mm/s "
+          f"({pm.speed_uniformity.describe()})"
+          + (f", heat input {pm.heat_input_kj_per_mm.min():.4g}..{pm.heat_input_kj_per_mm.max():.4g} kJ/mm"
+             if pm.heat_input is not None else ""))
+    print(f"deposit map of {result.process.bead_point}: width {1e3 * dm.width:.4g} mm; across "
+          f"{dm.across_uniformity.describe()}; along {dm.along_uniformity.describe()}")
     print(f"wrote {len(written)} files to {args.out}")
     return 0

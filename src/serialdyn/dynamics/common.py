@@ -94,11 +94,11 @@ class JointForces:
         return Path(path)
 
     def plot(self) -> dict:
-        """``{"forces": matplotlib.figure.Figure}``: each actuator's force or torque over time."""
-        from serialdyn.weldplots import forces_figure
+        """``{"forces": matplotlib.figure.Figure}``: each actuator's force or torque over time
+        (:func:`serialdyn.figures.forces.joint_forces_figure`)."""
+        from serialdyn.figures.forces import joint_forces_figure
 
-        units = self.units or ("",) * len(self.actuator_names)
-        return {"forces": forces_figure(self.t, self.Q, self.actuator_names, units, f"actuator forces ({self.method})")}
+        return {"forces": joint_forces_figure(self)}
 
 
 def check_finite(values: np.ndarray, joint_names: tuple[str, ...], t: np.ndarray, what: str) -> None:

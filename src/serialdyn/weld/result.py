@@ -9,6 +9,7 @@ import numpy as np
 
 from serialdyn.diagnostics import Continuity, LimitReport, Manipulability
 from serialdyn.dynamics import JointForces
+from serialdyn.figures.formats import DEFAULT_FORMATS
 from serialdyn.ik import IKSolution, ttr_geometry
 from serialdyn.io.motion_csv import force_header, joint_header
 from serialdyn.io.output import csv_bytes, write_folder
@@ -16,10 +17,11 @@ from serialdyn.kinematics import PointKinematics
 from serialdyn.model import Robot, joint_units
 from serialdyn.motion.core import Motion
 from serialdyn.motion.seamfile import WeldSpec
-from serialdyn.motion.seams import plane_of
 from serialdyn.motion.timelaws import Ramp, TravelLaw
 from serialdyn.motion.weaving import WeldPath
 from serialdyn.sizing import ActuatorSizing
+from serialdyn.weld.process import WeldProcess
+from serialdyn.weld.spin import SpinChoice
 
 
 def _g(x: float) -> str:
@@ -56,6 +58,12 @@ class WeldResult:
         Stroke, rate and effort of every joint against its limits.
     task, tip_jacobian : Manipulability
         Manipulability (N,) and singularities of the task Jacobian and of the tip's positional one.
+    process : WeldProcess or None
+        Travel speed, heat input and deposit per length along the seam, and the deposit map
+        (:mod:`serialdyn.weld.process`).
+    spin : SpinChoice or None
+        For a 5-axis torch (``free_rotation``), the spin about its axis chosen along the seam
+        (:mod:`serialdyn.weld.spin`); ``spec.torch.rotation`` is then that law.
     """
 
     robot: Robot
@@ -72,6 +80,8 @@ class WeldResult:
     limits: LimitReport
     task: Manipulability
     tip_jacobian: Manipulability
+    process: WeldProcess | None = None
+    spin: SpinChoice | None = None
 
     # -- display -------------------------------------------------------------------------------------
 
@@ -121,63 +131,41 @@ class WeldResult:
         diag_cols = ["t [s]", "task_manipulability", "task_sigma_ratio", "tip_manipulability", "tip_sigma_ratio"]
         diag = np.column_stack([m.t, self.task.value, self.task.singular.ratio, self.tip_jacobian.value,
                                 self.tip_jacobian.singular.ratio])
-        return {
+        out = {
             "joints.csv": csv_bytes(["t [s]", *joint_header(robot)], np.column_stack([m.t, m.q, m.dq, m.ddq])),
             "path.csv": csv_bytes(path_cols, path_data),
             "forces.csv": csv_bytes(force_cols, np.column_stack([m.t, self.forces.Q, power, power.sum(axis=1)])),
             "diagnostics.csv": csv_bytes(diag_cols, diag),
         }
-
-    def files(self, figures: bool = True) -> dict[str, bytes]:
-        """Every output file in memory: the tables, ``summary.md`` and (with ``figures``) PNG and SVG figures."""
-        out = {**self.tables(), "summary.md": self.summary_markdown().encode()}
-        if figures:
-            from serialdyn.plots import render_figures
-
-            out.update(render_figures(self._figure_jobs()))
+        if self.process is not None:
+            out["process.csv"] = csv_bytes(*self.process.metrics.table())
+            out["deposit_map.csv"] = csv_bytes(*self.process.deposit.table())
         return out
 
-    def write(self, out_dir: str | Path, figures: bool = True) -> list[Path]:
+    def files(self, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS) -> dict[str, bytes]:
+        """Every output file in memory: the tables, ``summary.md`` and (with ``figures``) the figures in
+        ``formats`` (:data:`serialdyn.figures.FORMATS`)."""
+        out = {**self.tables(), "summary.md": self.summary_markdown().encode()}
+        if figures:
+            from serialdyn.figures import render, weld_figures
+
+            out.update(render(weld_figures(self), formats))
+        return out
+
+    def write(self, out_dir: str | Path, figures: bool = True,
+              formats: tuple[str, ...] = DEFAULT_FORMATS) -> list[Path]:
         """Write :meth:`files` into the folder ``out_dir`` all at once; returns the paths written."""
-        return write_folder(Path(out_dir), self.files(figures))
+        return write_folder(Path(out_dir), self.files(figures, formats))
 
     # -- figures -------------------------------------------------------------------------------------
 
-    def _figure_jobs(self) -> dict:
-        from serialdyn import weldplots as wp
-
-        m, robot = self.motion, self.robot
-        units = joint_units(robot)
-        times = [e.t for e in self.continuity.events if e.kind != "weave"]
-        seam = self.spec.seam
-        seam_pts = seam.at_arc_length(np.linspace(0.0, seam.length, 400)).position
-        curves = [("seam", seam_pts), ("target", self.path.tool.position),
-                  (f"tracked point {self.ik.point.name}", self.tracked.position_0)]
-        tip_label = "tip" if robot.tip_point.name == "tip" else f"tip {robot.tip_point.name}"
-        if robot.tip_point.name != self.ik.point.name:
-            curves.append((tip_label, self.tip.position_0))
-        jobs = {
-            "joints": (wp.joint_motion_figure, (m.t, m.q, m.dq, m.ddq, robot.joint_names, units.position,
-                                                "joint motion", times)),
-            "forces": (wp.forces_figure, (m.t, self.forces.Q, robot.actuator_names, units.force, "actuator forces",
-                                          times)),
-            "power": (wp.power_figure, (m.t, self.sizing.power, robot.actuator_names, "actuator powers Q dq")),
-            "tip_path_3d": (wp.tip_path_3d_figure, (curves,)),
-            "diagnostics": (wp.diagnostics_figure, (
-                m.t, [(f"task ({self.ik.point.name})", self.task.value, self.task.singular.ratio),
-                      (f"{tip_label} (all joints)", self.tip_jacobian.value, self.tip_jacobian.singular.ratio)],
-                self.task.singular.rtol, [(x.t, x.event) for x in self.continuity.steps if x.kind != "weave"],
-                "manipulability and singularities")),
-        }
-        plane = plane_of(seam_pts)
-        if plane is not None:
-            jobs["tip_path_plane"] = (wp.tip_path_plane_figure, (plane, curves))
-        return jobs
-
     def plot(self) -> dict:
-        """The weld's figures as ``{name: matplotlib.figure.Figure}``: ``joints``, ``forces``, ``power``,
-        ``tip_path_3d``, ``diagnostics`` and ``tip_path_plane`` for a planar seam."""
-        return {name: build(*args) for name, (build, args) in self._figure_jobs().items()}
+        """The weld's figures as ``{name: matplotlib.figure.Figure}`` (:mod:`serialdyn.figures.weld`):
+        ``joints``, ``forces``, ``power``, ``tip_path_3d``, ``diagnostics`` and ``tip_path_plane`` for a
+        planar seam."""
+        from serialdyn.figures import weld_figures
+
+        return {name: build() for name, build in weld_figures(self).items()}
 
     # -- summary -------------------------------------------------------------------------------------
 
@@ -249,7 +237,9 @@ class WeldResult:
             f"- Time law: {spec.law.describe()}",
             f"- Weave: {weave_text}",
             f"- Tracked point: {self.ik.point.name}; inverse kinematics: {self.ik.method}"
-            + (", orientation held" if spec.tool.orientation is not None else ""),
+            + (", orientation held" if spec.tool.orientation is not None or spec.torch is not None else ""),
+            *([f"- Torch, relative to the seam: {spec.torch.describe()}"] if spec.torch is not None else []),
+            *([f"- 5-axis task: {self.spin.describe()}"] if self.spin is not None else []),
             f"- Samples: {m.samples} over 0..{_g(float(m.t[-1]))} s ({_g(spec.sample_rate)} per second); "
             f"largest IK residual {float(self.ik.residual.max()):.3g}",
             "- Inverse dynamics: " + self.forces.method,
@@ -264,6 +254,8 @@ class WeldResult:
                          f"| {_g(sz.energy[j])} | {_g(sz.positive_energy[j])} |")
         lines += ["", "## Continuity", ""]
         lines += self._continuity_lines()
+        if self.process is not None:
+            lines += ["", self.process.summary_markdown().rstrip()]
         lines += ["", "## Joint limits", "",
                   "| joint | range | limits | peak rate | rate limit | peak force | force limit | first violation |",
                   "|---|---|---|---|---|---|---|---|"]
@@ -299,8 +291,10 @@ class WeldResult:
                   f"- `forces.csv`: actuator forces and torques ({', '.join(robot.actuator_names)}), powers Q dq and "
                   "their total",
                   "- `diagnostics.csv`: manipulability and sigma_min / sigma_max of both Jacobians",
+                  "- `process.csv`: per cell of seam, time, travel speed, heat input and deposit per length",
+                  "- `deposit_map.csv`: time density (and deposit height) over the bead, per cell along x across",
                   "- figures (PNG and SVG): `joints`, `forces`, `power`, `tip_path_3d`, `tip_path_plane` (when the "
-                  "seam is planar), `diagnostics`", ""]
+                  "seam is planar), `diagnostics`, `process`, `deposit_map`", ""]
         return "\n".join(lines)
 
     def _continuity_lines(self) -> list[str]:
