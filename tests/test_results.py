@@ -16,6 +16,7 @@ from serialdyn.checks import CHECK_RTOL, CheckReport, check
 from serialdyn.closed_form import SymbolicResult, symbolic
 from serialdyn.dynamics import JointForces, inverse_dynamics
 from serialdyn.io.motion_csv import read_motion_csv
+from serialdyn.io.output import MARKER
 from serialdyn.model import PointError
 from serialdyn.motion import Motion
 from serialdyn.motion.seamfile import SeamFileError, load_weld
@@ -62,7 +63,7 @@ def test_weld_result_shows_in_a_few_lines_with_the_actuator_names(line_weld):
 def test_weld_result_writes_what_the_command_writes(line_weld, tmp_path):
     assert cli.main(["weld", "ttr", "--seam", str(LINE), "--out", str(tmp_path / "cmd"), "--no-figures"]) == 0
     written = line_weld.write(tmp_path / "lib", figures=False)
-    assert sorted(p.name for p in written) == sorted(p.name for p in (tmp_path / "cmd").iterdir())
+    assert sorted(p.name for p in written) == sorted(p.name for p in (tmp_path / "cmd").iterdir() if p.name != MARKER)
     for name in ("joints.csv", "forces.csv", "path.csv", "diagnostics.csv", "summary.md"):
         assert (tmp_path / "lib" / name).read_bytes() == (tmp_path / "cmd" / name).read_bytes(), name
     header, forces = read_csv((tmp_path / "lib" / "forces.csv").read_bytes())
@@ -157,7 +158,8 @@ def test_check_report(tmp_path):
     assert_short(report)
     assert "virtual-powers" in report.sources and "pinocchio" in report.sources
     assert "| Q | virtual-powers | newton-euler |" in report._repr_markdown_()
-    assert f"all {len(report.comparisons)} pairs agree within {CHECK_RTOL:g}" in report.text()
+    assert f"all {len(report.comparisons)} pairs agree within their tolerance" in report.text()
+    assert all(c.tolerance >= CHECK_RTOL * c.floor > 0 for c in report.comparisons)
     report.write(tmp_path / "c")
     rows = (tmp_path / "c" / "check.csv").read_text().splitlines()
     assert rows[0] == "quantity,first,second,abs_err,rel_err,ok" and len(rows) == len(report.comparisons) + 1
