@@ -23,10 +23,13 @@ from serialdyn.io.output import write_folder
 from serialdyn.model import JointType, Robot
 from serialdyn.motion import Motion
 from serialdyn.oracles import INSTALL_ORACLES, ORACLES, NotApplicable
+from serialdyn.resources import SYMBOLIC_MAX_JOINTS
+from serialdyn.tolerance import robot_scales
 
 CHECK_RTOL = 1e-10
-"""Largest relative disagreement accepted: ``max |a - b|`` over samples and joints, divided by the
-largest ``|value|`` of either."""
+"""Largest disagreement accepted, relative to the quantity's largest ``|value|`` plus the robot's own
+scale of it (:func:`serialdyn.tolerance.robot_scales`): ``|a - b| <= CHECK_RTOL (max|a| + floor)``.
+The floor keeps rounding on a quantity that is exactly zero from counting as 100 %."""
 
 DEFAULT_SAMPLES = 100
 
@@ -51,6 +54,10 @@ class Comparison:
         Largest ``|a - b|`` over samples and entries, in the quantity's units.
     rel_err : float
         ``abs_err`` over the largest ``|a|`` or ``|b|``.
+    floor : float
+        The robot's scale of the quantity (same units), the absolute part of the tolerance.
+    scale : float
+        The largest ``|a|`` or ``|b|``, the relative part.
     """
 
     quantity: str
@@ -58,10 +65,17 @@ class Comparison:
     second: str
     abs_err: float
     rel_err: float
+    floor: float = 0.0
+    scale: float = 0.0
+
+    @property
+    def tolerance(self) -> float:
+        """Largest ``abs_err`` accepted: relative and absolute terms."""
+        return CHECK_RTOL * (self.scale + self.floor)
 
     @property
     def ok(self) -> bool:
-        return self.rel_err <= CHECK_RTOL
+        return self.abs_err <= self.tolerance
 
 
 def random_states(robot: Robot, samples: int, seed: int) -> Motion:
@@ -83,13 +97,14 @@ def random_states(robot: Robot, samples: int, seed: int) -> Motion:
     return Motion(np.arange(samples, dtype=float), q, dq, ddq)
 
 
-def compare(quantity: str, values: dict[str, np.ndarray]) -> list[Comparison]:
-    """Every pair of sources of one quantity, in the order given."""
+def compare(quantity: str, values: dict[str, np.ndarray], floor: float = 0.0) -> list[Comparison]:
+    """Every pair of sources of one quantity, in the order given; ``floor`` is the robot's scale of it."""
     out = []
     for (a, x), (b, y) in itertools.combinations(values.items(), 2):
         err = float(np.abs(x - y).max())
         scale = max(float(np.abs(x).max()), float(np.abs(y).max()))
-        out.append(Comparison(quantity, a, b, err, err / scale if scale > 0 else err))
+        out.append(Comparison(quantity, a, b, err, err / scale if scale > 0 else math.inf if err else 0.0,
+                              floor, scale))
     return out
 
 
@@ -102,6 +117,10 @@ def evaluate(robot: Robot, motion: Motion) -> tuple[list[Comparison], list[str]]
     for method, function in METHODS.items():
         if method is Method.LAGRANGE and robot.n > lagrange_module().MAX_JOINTS:
             skipped.append(f"{method.value}: derived for at most {lagrange_module().MAX_JOINTS} joints, "
+                           f"the robot has {robot.n}")
+            continue
+        if method is Method.GENERATED and robot.n > SYMBOLIC_MAX_JOINTS:
+            skipped.append(f"{method.value}: the symbolic derivation is limited to {SYMBOLIC_MAX_JOINTS} joints, "
                            f"the robot has {robot.n}")
             continue
         forces[method.value] = function(robot, motion).Q
@@ -120,7 +139,9 @@ def evaluate(robot: Robot, motion: Motion) -> tuple[list[Comparison], list[str]]
         forces[oracle.name] = engine.inverse_dynamics(motion.q, motion.dq, motion.ddq)
         masses[oracle.name] = engine.mass_matrix(motion.q)
         biases[oracle.name] = engine.bias_forces(motion.q, motion.dq)
-    comparisons = compare("Q", forces) + compare("M", masses) + compare("h", biases)
+    floors = robot_scales(robot, motion.dq, motion.ddq, PRISMATIC_RANGE)
+    comparisons = (compare("Q", forces, floors.Q) + compare("M", masses, floors.M)
+                   + compare("h", biases, floors.h))
     return comparisons, skipped
 
 @dataclass(frozen=True)
@@ -146,12 +167,12 @@ class CheckReport:
 
     @property
     def failed(self) -> tuple[Comparison, ...]:
-        """The pairs that disagree by more than :data:`CHECK_RTOL`."""
+        """The pairs that disagree by more than their tolerance (:data:`CHECK_RTOL`, with its floor)."""
         return tuple(c for c in self.comparisons if not c.ok)
 
     @property
     def ok(self) -> bool:
-        """Whether every pair agrees within :data:`CHECK_RTOL`."""
+        """Whether every pair agrees within its tolerance (:data:`CHECK_RTOL`, with its floor)."""
         return not self.failed
 
     @property
@@ -183,24 +204,25 @@ class CheckReport:
         robot = self.robot
         lines = [f"robot {robot.name!r}: {robot.n} joints ({', '.join(robot.joint_names)}); "
                  f"{self.samples} random states, seed {self.seed}",
-                 f"tolerance: relative disagreement <= {CHECK_RTOL:g} "
-                 "(largest |a - b| over samples and entries / largest |a| or |b|)",
+                 f"tolerance: largest |a - b| over samples and entries <= {CHECK_RTOL:g} x (largest |a| or |b| "
+                 "+ the robot's scale of the quantity: mass x g x reach for forces, mass x reach^2 for M)",
                  "Q: actuator forces, M: mass matrix, h: Coriolis, centrifugal and gravity forces",
                  f"oracles run: {', '.join(self.oracles) or 'none'}"
                  + ("" if all(o.installed for o in ORACLES) else f" (to run the others: {INSTALL_ORACLES})"), ""]
         width = max((len(c.first) for c in self.comparisons), default=0)
         width2 = max((len(c.second) for c in self.comparisons), default=0)
-        lines.append(f"{'':3}{'first':<{width}}  {'second':<{width2}}  {'max abs':>10}  {'max rel':>10}")
+        lines.append(f"{'':3}{'first':<{width}}  {'second':<{width2}}  {'max abs':>10}  {'max rel':>10}  "
+                     f"{'tolerance':>10}")
         for c in self.comparisons:
             lines.append(f"{c.quantity:<3}{c.first:<{width}}  {c.second:<{width2}}  {c.abs_err:10.3e}  "
-                         f"{c.rel_err:10.3e}  {'ok' if c.ok else 'FAIL'}")
+                         f"{c.rel_err:10.3e}  {c.tolerance:10.3e}  {'ok' if c.ok else 'FAIL'}")
         lines += [f"not evaluated: {line}" for line in self.skipped]
         lines.append("")
         if self.failed:
-            lines.append(f"FAIL: {len(self.failed)} of {len(self.comparisons)} pairs disagree by more than "
-                         f"{CHECK_RTOL:g}")
+            lines.append(f"FAIL: {len(self.failed)} of {len(self.comparisons)} pairs disagree by more than their "
+                         "tolerance")
         else:
-            lines.append(f"ok: all {len(self.comparisons)} pairs agree within {CHECK_RTOL:g}")
+            lines.append(f"ok: all {len(self.comparisons)} pairs agree within their tolerance")
         return "\n".join(lines) + "\n"
 
     def markdown(self) -> str:

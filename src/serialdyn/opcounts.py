@@ -42,8 +42,9 @@ class OpCountReport:
     robot : Robot
     recursion : serialdyn.codegen.OpCount
         The numeric recursion (eq. 3-21) per sample.
-    generated : serialdyn.codegen.OpCount
-        The generated, common-subexpression-eliminated kernel per sample.
+    generated : serialdyn.codegen.OpCount or None
+        The generated, common-subexpression-eliminated kernel per sample; None where the chain is
+        longer than the symbolic derivation takes (``skipped`` says so).
     published : tuple of int
         (multiplications, additions) of the published recursive Newton-Euler algorithm for n joints.
     """
@@ -52,10 +53,13 @@ class OpCountReport:
     recursion: object
     generated: object
     published: tuple[int, int]
+    skipped: str = ""
 
     def _rows(self) -> list[tuple[str, ...]]:
         rows = [("evaluation", "add", "mul", "div", "neg", "sin/cos")]
         for label, c in (("raw recursion (numeric path)", self.recursion), ("generated kernel (CSE)", self.generated)):
+            if c is None:
+                continue
             rows.append((label, *(str(x) for x in (c.additions, c.multiplications, c.divisions, c.negations,
                                                    c.trig))))
         mul, add = self.published
@@ -73,7 +77,8 @@ class OpCountReport:
             lines.append("  ".join(c.ljust(widths[0]) if j == 0 else c.rjust(widths[j]) for j, c in enumerate(r)))
             if i == 0:
                 lines.append("  ".join("-" * w for w in widths))
-        return "\n".join([*lines, "", *NOTES]) + "\n"
+        skipped = ["", self.skipped] if self.skipped else []
+        return "\n".join([*lines, *skipped, "", *NOTES]) + "\n"
 
     def markdown(self) -> str:
         """The table in Markdown."""
@@ -81,6 +86,8 @@ class OpCountReport:
         lines = [f"**Operations per sample**: `{self.robot.name}` ({self.robot.n} joints)", "",
                  "| " + " | ".join(rows[0]) + " |", "|" + "---|" * len(rows[0])]
         lines += ["| " + " | ".join(r) + " |" for r in rows[1:]]
+        if self.skipped:
+            lines += ["", self.skipped]
         return "\n".join(lines) + "\n"
 
     def _repr_markdown_(self) -> str:
@@ -88,8 +95,9 @@ class OpCountReport:
 
     def __repr__(self) -> str:
         r, g = self.recursion, self.generated
+        gen = "not derived" if g is None else f"{g.multiplications} mul {g.additions} add"
         return (f"OpCountReport(robot={self.robot.name!r}, n={self.robot.n}: recursion {r.multiplications} mul "
-                f"{r.additions} add, generated {g.multiplications} mul {g.additions} add, published RNE "
+                f"{r.additions} add, generated {gen}, published RNE "
                 f"{self.published[0]} mul {self.published[1]} add)")
 
     def write(self, out_dir: str | Path) -> list[Path]:
@@ -110,9 +118,13 @@ def opcount(robot: Robot) -> OpCountReport:
     True
     """
     from serialdyn.codegen import inverse_dynamics_program, program_op_count, recursion_op_count
+    from serialdyn.resources import ResourceError
 
-    return OpCountReport(robot, recursion_op_count(robot), program_op_count(inverse_dynamics_program(robot)),
-                         published_rne(robot.n))
+    try:
+        generated, skipped = program_op_count(inverse_dynamics_program(robot)), ""
+    except ResourceError as exc:
+        generated, skipped = None, f"generated kernel: not derived: {exc}"
+    return OpCountReport(robot, recursion_op_count(robot), generated, published_rne(robot.n), skipped)
 
 
 def table(robot: Robot) -> str:

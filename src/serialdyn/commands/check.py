@@ -33,6 +33,8 @@ def register(subparsers) -> None:
 def run(args: argparse.Namespace) -> int:
     if args.samples < 1:
         raise CommandError(f"--samples must be at least 1, got {args.samples}")
+    if not 0 <= args.seed < 2**128:
+        raise CommandError(f"--seed: expected a whole number from 0 to 2**128 - 1, got {args.seed}")
     report = check(robot_from_args(args), args.samples, args.seed)
     print(report.text(), end="")
     return 0 if report.ok else 1

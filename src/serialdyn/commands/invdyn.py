@@ -10,9 +10,10 @@ from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.dynamics import AUTO, METHODS, Method, inverse_dynamics
 from serialdyn.io import DescriptionError
 from serialdyn.io.motion_csv import read_motion_csv
-from serialdyn.io.output import OutputError
+from serialdyn.io.output import OutputError, output_path
 from serialdyn.io.tables import FORMATS
 from serialdyn.motion import MotionError
+from serialdyn.resources import ResourceError
 
 
 def register(subparsers) -> None:
@@ -30,7 +31,7 @@ def register(subparsers) -> None:
     parser.add_argument("--motion", required=True, type=Path, metavar="MOTION.csv", help="the joint motion")
     parser.add_argument("--method", choices=[*(m.value for m in METHODS), AUTO], default=Method.VIRTUAL_POWERS.value,
                         help="inverse-dynamics method (default: %(default)s; auto: the fastest available)")
-    parser.add_argument("--out", required=True, type=Path, metavar="OUT.csv", help="where to write the forces")
+    parser.add_argument("--out", required=True, type=output_path, metavar="OUT.csv", help="where to write the forces")
     parser.add_argument("--format", choices=FORMATS, default="csv", dest="table_format",
                         help="table format of OUT (default %(default)s)")
     parser.set_defaults(func=run)
@@ -44,7 +45,7 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(str(exc)) from None
     try:
         forces = inverse_dynamics(robot, motion, args.method)
-    except FloatingPointError as exc:
+    except (FloatingPointError, ResourceError) as exc:
         raise CommandError(str(exc)) from None
     try:
         forces.write(args.out, args.table_format)

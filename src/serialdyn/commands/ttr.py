@@ -8,11 +8,12 @@ from pathlib import Path
 
 from serialdyn.cli import CommandError
 from serialdyn.figures.options import add_formats_argument
-from serialdyn.io.output import OutputError, check_writable, write_folder
+from serialdyn.io.output import OutputError, check_writable, output_path, write_folder
 from serialdyn.io.tables import FORMATS
 from serialdyn.model import joint_units
 from serialdyn.progress import waiting
 from serialdyn.report.options import add_html_argument, finish
+from serialdyn.resources import check_memory
 from serialdyn.robots.ttr import ParameterError, Span, TTRParameters
 from serialdyn.robots.ttr.case import paper_case
 
@@ -26,7 +27,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         description="Compute the actuator forces f10, f21 and torque m32 of the TTR welding robot along "
         "the paper's elliptic seam by virtual powers (eq. 20-21), and write a table, figures and a summary.",
     )
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
+    p.add_argument("--out", type=output_path, default=DEFAULT_OUT, metavar="DIR",
                    help=f"output folder (default {DEFAULT_OUT})")
     p.add_argument("--span", choices=[s.value for s in Span], default=Span.QUARTER.value,
                    help="quarter ellipse 0..T/4 as the paper's figures (default) or half ellipse 0..T/2")
@@ -73,6 +74,8 @@ def run(args: argparse.Namespace) -> int:
     params = parse_overrides(args.set)
     if args.samples is not None and args.samples < 1:
         raise CommandError(f"--samples: expected a whole number >= 1, got {args.samples}")
+    if args.samples is not None:
+        check_memory(args.samples, 3, "--samples")
     try:
         check_writable(args.out)
     except OutputError as exc:

@@ -18,7 +18,7 @@ from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.dynamics import METHODS, Method
 from serialdyn.figures.options import add_formats_argument
 from serialdyn.ik import IKError
-from serialdyn.io.output import OutputError, check_writable, write_folder
+from serialdyn.io.output import OutputError, check_writable, output_path, write_folder
 from serialdyn.io.tables import FORMATS
 from serialdyn.model import ModelError, joint_units
 from serialdyn.motion.seamfile import SeamFileError, load_weld
@@ -41,7 +41,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     add_robot_arguments(p)
     p.add_argument("--seam", type=Path, required=True, metavar="SEAM.toml", help="the seam file")
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
+    p.add_argument("--out", type=output_path, default=DEFAULT_OUT, metavar="DIR",
                    help=f"output folder (default {DEFAULT_OUT})")
     w = p.add_argument_group("weaving (replaces the seam file's [weave] values)")
     w.add_argument("--weave", choices=[*(x.value for x in Pattern), "none"], metavar="PATTERN",

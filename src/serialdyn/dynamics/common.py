@@ -90,12 +90,12 @@ class JointForces:
     def write(self, path: str | Path, table_format: str = "csv") -> Path:
         """Write :meth:`csv` to the file ``path`` (replaced whole, or left as it was on failure); with
         ``table_format`` ``"parquet"`` or ``"npz"``, the same columns in that format
-        (:mod:`serialdyn.io.tables`)."""
-        from serialdyn.io.output import write_file
+        (:mod:`serialdyn.io.tables`). A file that serialdyn did not write is never replaced."""
+        from serialdyn.io.output import serialdyn_table, write_file
         from serialdyn.io.tables import table_bytes
 
         data = self.csv() if table_format == "csv" else table_bytes(self.columns(), [self.t, *self.Q.T], table_format)
-        write_file(Path(path), data)
+        write_file(Path(path), data, replaces=serialdyn_table)
         return Path(path)
 
     def plot(self) -> dict:

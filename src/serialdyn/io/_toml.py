@@ -36,9 +36,12 @@ import numpy as np
 
 from serialdyn.io._geometry import ROTATIONS, cos_sin_degrees
 from serialdyn.io.errors import DescriptionError, InputError
-from serialdyn.model import inertia_about_origin
+from serialdyn.model import MAX_NUMBER, inertia_about_origin
 
 Path_ = tuple[str | int, ...]
+
+MAX_COORDINATE = 1e6
+"""Largest coordinate of a point or vector of a file, m (a seam longer than 1000 km is no weld)."""
 
 _ARRAY_HEADER = re.compile(r"^\[\[\s*(.+?)\s*\]\]")
 _TABLE_HEADER = re.compile(r"^\[\s*([^\[\]]+?)\s*\]")
@@ -176,13 +179,15 @@ class Document:
         self.path = os.fspath(path)
         self.error_type = error_type
         try:
-            self.data = tomllib.loads(text)
+            self.data = toml_loads(text)
         except tomllib.TOMLDecodeError as exc:
             message = str(exc)
             found = _TOML_POSITION.search(message)
             line = int(found.group(1)) if found else None
             what = _TOML_POSITION.sub("", message).strip()
             raise error_type(f"invalid TOML: {what}", file=self.path, line=line) from None
+        except RecursionError:
+            raise error_type("invalid TOML: nested too deeply for the reader", file=self.path) from None
         self.lines = TomlLines(text)
 
     def error(self, path: Path_, element: str | None, what: str) -> InputError:
@@ -237,6 +242,13 @@ class Table:
         path = self.path if key is None or key not in self.data else (*self.path, key)
         return self.source.error(path, self.element, what)
 
+    def where(self, key: str) -> str:
+        """Where ``key`` came from, for errors found later: ``FILE:LINE: [table]: key``, or the
+        command-line option that gave its value."""
+        if key in self._origin:
+            return self._origin[key]
+        return str(self.error_at(key, key))
+
     def has(self, key: str) -> bool:
         self._known.append(key)
         return key in self.data
@@ -285,9 +297,10 @@ class Table:
         return False
 
     def number(self, key: str, what: str = "a number", default: Any = _MISSING, minimum: float | None = None,
-               strict: bool = False) -> float | None:
-        """A finite number (``> minimum`` when ``strict``, else ``>= minimum``); ``default`` when absent
-        (None allowed: an optional key)."""
+               strict: bool = False, maximum: float | None = None) -> float | None:
+        """A finite number (``> minimum`` when ``strict``, else ``>= minimum``; at most ``maximum``, and
+        of magnitude at most :data:`serialdyn.model.MAX_NUMBER`); ``default`` when absent (None
+        allowed: an optional key)."""
         if not self._required(key, what, default):
             return None if default is None else float(default)
         value = self.data[key]
@@ -297,6 +310,10 @@ class Table:
         if not math.isfinite(x) or (minimum is not None and (x <= minimum if strict else x < minimum)):
             bound = "" if minimum is None else f" {'>' if strict else '>='} {minimum:g}"
             raise self.error(key, f"expected {what}: a finite number{bound}, got {value!r}")
+        if maximum is not None and x > maximum:
+            raise self.error(key, f"expected {what}: at most {maximum:g}, got {value!r}")
+        if abs(x) > MAX_NUMBER:
+            raise self.error(key, f"expected {what}: a number of magnitude at most {MAX_NUMBER:g}, got {value!r}")
         return x
 
     def vec3(self, key: str, what: str = "3 numbers [x, y, z]", default: Any = _MISSING) -> np.ndarray | None:
@@ -308,6 +325,8 @@ class Table:
                 or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in value)
                 or not all(math.isfinite(float(v)) for v in value)):
             raise self.error(key, f"expected {what}, got {value!r}")
+        if not all(abs(float(v)) <= MAX_COORDINATE for v in value):
+            raise self.error(key, f"expected {what}, each |value| <= {MAX_COORDINATE:g}, got {value!r}")
         return np.array(value, dtype=float)
 
     def points(self, key: str, minimum: int, what: str = "points [x, y, z] in m") -> np.ndarray:
@@ -319,8 +338,9 @@ class Table:
         for i, p in enumerate(value):
             if (not isinstance(p, list) or len(p) != 3
                     or any(isinstance(v, bool) or not isinstance(v, (int, float)) for v in p)
-                    or not all(math.isfinite(float(v)) for v in p)):
-                raise self.error(key, f"point {i + 1}: expected [x, y, z] in m, got {p!r}")
+                    or not all(math.isfinite(float(v)) and abs(float(v)) <= MAX_COORDINATE for v in p)):
+                raise self.error(key, f"point {i + 1}: expected [x, y, z] in m (finite, each |value| <= "
+                                      f"{MAX_COORDINATE:g}), got {p!r}")
         return np.array(value, dtype=float)
 
     def string(self, key: str, choices: Sequence[str] | None = None, default: Any = _MISSING) -> str | None:
@@ -390,12 +410,34 @@ def _describe(value: Any) -> str:
 Err = Callable[[str], InputError]
 
 
+TOML_INT_MAX = 2**63 - 1
+"""TOML integers are 64-bit; Python's reader returns larger ones, which no float can hold."""
+
+
+def _tame(value: Any) -> Any:
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) > TOML_INT_MAX:
+        return math.inf if value > 0 else -math.inf
+    if isinstance(value, dict):
+        return {k: _tame(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_tame(v) for v in value]
+    return value
+
+
+def toml_loads(text: str) -> dict:
+    """``tomllib.loads``, with integers beyond TOML's 64 bits made infinite, so that the checks of
+    finite numbers refuse them by name rather than an OverflowError deep in the model."""
+    return _tame(tomllib.loads(text))
+
+
 def number(value: Any, err: Err) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise err(f"expected a number, got {_describe(value)}")
     value = float(value)
     if not math.isfinite(value):
         raise err(f"expected a finite number, got {value}")
+    if abs(value) > MAX_NUMBER:
+        raise err(f"{value:g} is out of the valid range: |value| <= {MAX_NUMBER:g} (SI units)")
     return value
 
 

@@ -42,3 +42,8 @@ class InputError(ValueError):
 
 class DescriptionError(InputError):
     """A robot description or data file that cannot be used (see :class:`InputError`)."""
+
+
+class DescriptionWarning(UserWarning):
+    """Something a loader did on its own that the user should know: joints it locked, non-physical
+    inertias it dropped because they change no joint force. The command prints it as a note."""

@@ -7,13 +7,14 @@ A header cell is a name and its unit in brackets: ``t [s]``, ``lambda10 [m]``, `
 
 from __future__ import annotations
 
-import csv
 import math
 import re
 from pathlib import Path
 
 import numpy as np
 
+from serialdyn.io._cells import number as parse_number
+from serialdyn.io._cells import split_row
 from serialdyn.io.errors import DescriptionError
 from serialdyn.model import Robot, joint_units
 from serialdyn.motion import Motion
@@ -111,7 +112,7 @@ def read_motion_csv(path: str | Path, robot: Robot) -> Motion:
         line = raw.strip()
         if not line or line.startswith("#"):
             continue
-        cells = [c.strip() for c in next(csv.reader([line]))]
+        cells = split_row(line, path, number)
         if header is None:
             header, header_line = cells, number
             picked = _pick_columns(path, number, header, robot, generic)
@@ -123,7 +124,7 @@ def read_motion_csv(path: str | Path, robot: Robot) -> Motion:
         for i in picked:
             column, cell = header[i], cells[i]
             try:
-                value = float(cell)
+                value = parse_number(cell)
             except ValueError:
                 raise DescriptionError(f"expected a number, got {cell!r}", file=path, line=number,
                                        element=f"column {column!r}") from None

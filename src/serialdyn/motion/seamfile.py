@@ -106,6 +106,9 @@ class WeldSpec:
     sample_rate: float
     process: Process | None = None
     torch: Torch | None = None
+    locations: Mapping[str, str] = field(default_factory=dict, compare=False)
+    """Where values checked only against a robot came from: ``"weave.joint"``, ``"tool.initial"`` ->
+    ``FILE:LINE: [table]: key`` or the command-line option, for errors found later."""
 
 
 SEAM_KEYS = {
@@ -207,10 +210,10 @@ def _weave(t: Table) -> WeaveSpec | None:
         raise t.error("width", "give either width (edge to edge) or amplitude (half the width), not both")
     if t.has("width"):
         amplitude = 0.5 * t.number("width", "the weave's width, edge to edge (m, or rad on a revolute joint)",
-                                   minimum=0.0, strict=True)
+                                   minimum=0.0, strict=True, maximum=2 * MAX_AMPLITUDE)
     else:
         amplitude = t.number("amplitude", "the weave's amplitude, half its width (m, or rad on a revolute joint)",
-                             minimum=0.0, strict=True)
+                             minimum=0.0, strict=True, maximum=MAX_AMPLITUDE)
     if t.has("frequency") == t.has("cycle"):
         raise t.error(None, "expected exactly one of 'frequency' (cycles per second) and 'cycle' "
                             "(m of seam per cycle)")
@@ -226,8 +229,9 @@ def _weave(t: Table) -> WeaveSpec | None:
     try:
         weave = Weave(
             Pattern(pattern), amplitude,
-            frequency=t.number("frequency", "cycles per second", default=None, minimum=0.0, strict=True),
-            cycle=t.number("cycle", "m of seam per cycle", default=None, minimum=0.0, strict=True),
+            frequency=t.number("frequency", "cycles per second", default=None, minimum=0.0, strict=True,
+                               maximum=MAX_FREQUENCY),
+            cycle=t.number("cycle", "m of seam per cycle", default=None, minimum=MIN_CYCLE),
             dwell=t.number("dwell", "the time at each edge, s", default=0.0, minimum=0.0),
             smoothing=t.number("smoothing", "the blended fraction of each transfer, 0 to 0.5", default=0.0,
                                minimum=0.0),
@@ -237,6 +241,16 @@ def _weave(t: Table) -> WeaveSpec | None:
     except WeaveError as exc:
         raise t.error(None, str(exc)) from None
     return WeaveSpec(weave, mode, joint)
+
+
+MAX_AMPLITUDE = 1e3
+"""Largest weave amplitude, m or rad: beyond it the weave's accelerations overflow."""
+
+MAX_FREQUENCY = 1e4
+"""Largest weave frequency, 1/s (a weld torch weaves at a few Hz; (2 pi f)^2 overflows near 1e154)."""
+
+MIN_CYCLE = 1e-6
+"""Shortest weave cycle along the seam, m."""
 
 
 def _tool(t: Table | None) -> ToolSpec:
@@ -344,5 +358,7 @@ def _weld(doc: Document, overrides: Mapping[str, Mapping] | None) -> WeldSpec:
             raise tables["tool"].error("x_axis", "a [torch] sets the orientation along the seam; expected no "
                                                  "x_axis in [tool]")
         torch = torch_from_table(tables["torch"], seam, -tool.z_axis)
-    return WeldSpec(doc.path, title, seam, law, weave, tool, rate, process, torch)
+    locations = {f"{name}.{key}": tables[name].where(key) for name, key in (("weave", "joint"), ("tool", "initial"))
+                 if tables[name] is not None and key in tables[name].data}
+    return WeldSpec(doc.path, title, seam, law, weave, tool, rate, process, torch, locations)
 

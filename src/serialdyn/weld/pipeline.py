@@ -222,8 +222,15 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
         spec = load_weld(seam, overrides)
     j_weave = None
     if spec.weave is not None and spec.weave.mode is WeaveMode.JOINT:
-        j_weave = joint_index(robot, spec.weave.joint)
-    t = sample_times(spec.law.duration, spec.sample_rate)
+        try:
+            j_weave = joint_index(robot, spec.weave.joint)
+        except WeldError as exc:
+            raise WeldError(f"{spec.locations.get('weave.joint', spec.source)}: {exc}") from None
+    initial = spec.tool.initial
+    if initial is not None and len(initial) != robot.n:
+        raise WeldError(f"{spec.locations.get('tool.initial', spec.source)}: expected {robot.n} joint values "
+                        f"({', '.join(robot.joint_names)}), got {len(initial)}")
+    t = sample_times(spec.law.duration, spec.sample_rate, joints=robot.n)
     spin = None
     if spec.torch is not None and spec.torch.free_rotation:
         # A 5-axis task: the spin about the torch axis is chosen along the whole seam, then followed
