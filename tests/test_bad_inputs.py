@@ -70,12 +70,12 @@ def test_weld_options_out_of_range(capsys, tmp_path, option, value, message):
 
 
 @pytest.mark.parametrize(("edit", "message"), [
-    (lambda t: t.replace('joint = "phi32"', 'joint = "bogus"'), ":23: [weave] joint: weave joint 'bogus'"),
-    (lambda t: t + "\n[tool]\ninitial = [1, 2]\n", ":30: [tool] initial: expected 3 joint values"),
-    (lambda t: t.replace("frequency = 0.5", "frequency = 1e200"), ":25: [weave] frequency: expected cycles per "
+    (lambda t: t.replace('joint = "phi32"', 'joint = "bogus"'), ":23: [weave]: joint: weave joint 'bogus'"),
+    (lambda t: t + "\n[tool]\ninitial = [1, 2]\n", ":30: [tool]: initial: expected 3 joint values"),
+    (lambda t: t.replace("frequency = 0.5", "frequency = 1e200"), ":25: [weave]: frequency: expected cycles per "
                                                                   "second: at most 10000"),
     (lambda t: t.replace("speed = 0.02", "speed = 1e-9"), "of memory"),
-    (lambda t: "a = " + "[" * 100000 + "]" * 100000 + "\n", "seam.toml: not valid TOML: nested too deeply"),
+    (lambda t: "a = " + "[" * 100000 + "]" * 100000 + "\n", "seam.toml: invalid TOML: nested too deeply"),
 ])
 def test_seam_file_values_are_located(capsys, tmp_path, edit, message):
     seam = tmp_path / "seam.toml"
