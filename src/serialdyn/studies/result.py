@@ -143,12 +143,13 @@ class SweepResult:
     def weld(self, row: int):
         """The weld of one variant, solved by the weld pipeline from its exported files (:meth:`exported`),
         as ``serialdyn weld`` solves it."""
+        from serialdyn.io._toml import parse_toml
         from serialdyn.io.native import load_native
         from serialdyn.motion.seamfile import parse_weld
         from serialdyn.weld import weld
 
         files = self.exported(row)
-        robot = load_native("robot.toml", files["robot.toml"])
+        robot = load_native("robot.toml", parse_toml(files["robot.toml"], "robot.toml"))
         spec = parse_weld(files["seam.toml"], "seam.toml")
         return weld(robot, spec, ik=self.study.weld.ik, method=self.study.weld.method)
 
