@@ -181,3 +181,18 @@ def test_a_wide_table_without_a_joint_column_names_what_is_missing(run, tmp_path
     assert run("invdyn", "ttr", "--motion", table, "--out", tmp_path / "f.csv") == 2
     assert "(missing: ddphi32 or ddq3)" in capsys.readouterr().err
     assert not (tmp_path / "f.csv").exists()
+
+
+def test_auto_method_and_parquet_output(run, tmp_path):
+    from serialdyn.io.tables import read_table
+
+    motion = ttr_motion(samples=20)
+    motion_csv = write_motion(tmp_path / "motion.csv", motion, motion_columns(ttr_robot()))
+    assert run("invdyn", "ttr", "--motion", motion_csv, "--out", tmp_path / "a.csv") == 0
+    assert run("invdyn", "ttr", "--motion", motion_csv, "--out", tmp_path / "b.parquet", "--method", "auto",
+               "--format", "parquet") == 0
+    csv_table = read_table(tmp_path / "a.csv")
+    parquet = read_table(tmp_path / "b.parquet")
+    assert list(parquet) == list(csv_table) == ["t [s]", "f10 [N]", "f21 [N]", "m32 [N m]"]
+    for name in csv_table:
+        assert_rel_close(parquet[name], csv_table[name], RTOL_METHODS, name)

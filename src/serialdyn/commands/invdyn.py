@@ -7,10 +7,11 @@ from pathlib import Path
 
 from serialdyn.cli import CommandError
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
-from serialdyn.dynamics import METHODS, Method, inverse_dynamics
+from serialdyn.dynamics import AUTO, METHODS, Method, inverse_dynamics
 from serialdyn.io import DescriptionError
 from serialdyn.io.motion_csv import read_motion_csv
 from serialdyn.io.output import OutputError
+from serialdyn.io.tables import FORMATS
 from serialdyn.motion import MotionError
 
 
@@ -27,9 +28,11 @@ def register(subparsers) -> None:
     )
     add_robot_arguments(parser)
     parser.add_argument("--motion", required=True, type=Path, metavar="MOTION.csv", help="the joint motion")
-    parser.add_argument("--method", choices=[m.value for m in METHODS], default=Method.VIRTUAL_POWERS.value,
-                        help="inverse-dynamics method (default: %(default)s)")
+    parser.add_argument("--method", choices=[*(m.value for m in METHODS), AUTO], default=Method.VIRTUAL_POWERS.value,
+                        help="inverse-dynamics method (default: %(default)s; auto: the fastest available)")
     parser.add_argument("--out", required=True, type=Path, metavar="OUT.csv", help="where to write the forces")
+    parser.add_argument("--format", choices=FORMATS, default="csv", dest="table_format",
+                        help="table format of OUT (default %(default)s)")
     parser.set_defaults(func=run)
 
 
@@ -44,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     except FloatingPointError as exc:
         raise CommandError(str(exc)) from None
     try:
-        forces.write(args.out)
+        forces.write(args.out, args.table_format)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     except OSError as exc:

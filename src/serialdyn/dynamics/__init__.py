@@ -15,6 +15,7 @@ from collections.abc import Callable
 import numpy as np
 
 from serialdyn.dynamics.common import JointForces, Method
+from serialdyn.dynamics.compiled import available as compiled_available
 from serialdyn.dynamics.newton_euler import newton_euler
 from serialdyn.dynamics.single import bias_forces_at as bias_forces
 from serialdyn.dynamics.single import forward_dynamics_at as forward_dynamics
@@ -39,13 +40,61 @@ def _generated(robot: Robot, motion: Motion) -> JointForces:
     return generated_inverse_dynamics(robot, motion)
 
 
+def _compiled(robot: Robot, motion: Motion) -> JointForces:
+    """Eq. (3)-(21) as one numba kernel, generic in the robot (imported on use: it needs numba)."""
+    from serialdyn.dynamics.compiled import compiled_inverse_dynamics
+
+    return compiled_inverse_dynamics(robot, motion)
+
+
 METHODS: dict[Method, Callable[[Robot, Motion], JointForces]] = {
     Method.VIRTUAL_POWERS: virtual_powers,
     Method.NEWTON_EULER: newton_euler,
     Method.LAGRANGE: _lagrange,
     Method.GENERATED: _generated,
 }
-"""Each inverse-dynamics method by name; all return the same forces to rounding error."""
+"""Each inverse-dynamics method by name; all return the same forces to rounding error. The
+compiled recursion is one of them where numba (the ``jit`` extra) is installed."""
+if compiled_available():
+    METHODS[Method.COMPILED] = _compiled
+
+AUTO = "auto"
+"""The method name that picks the fastest tier available (see :func:`auto_method`)."""
+
+AUTO_GENERATED_SAMPLES = 100_000
+"""Motions from this many samples on may use a cached generated kernel under ``"auto"``: loading it
+imports SymPy (a few tenths of a second), which shorter motions would not repay."""
+
+
+AUTO_SPARSE_OPERATIONS = 30
+"""Recorded array operations per joint below which the recorded recursion beats the compiled one:
+the compiled kernel does the full 3x3 algebra of every body (about 33 ns per joint and sample on
+one core), the recorded one skips the exact zeros and ones of the robot's constants (the TTR
+robot keeps 31 operations for 3 joints and runs in about half the compiled kernel's time; UR5
+keeps 481 for 6)."""
+
+
+def recursion_tier(robot: Robot) -> Method:
+    """The faster of the two recursions for ``robot`` where numba is installed (compiled, or
+    recorded for robots as sparse as :data:`AUTO_SPARSE_OPERATIONS` says), else the recorded one."""
+    if not compiled_available():
+        return Method.VIRTUAL_POWERS
+    from serialdyn.dynamics.virtual_powers import recorded_operations
+
+    sparse = recorded_operations(robot) < AUTO_SPARSE_OPERATIONS * robot.n
+    return Method.VIRTUAL_POWERS if sparse else Method.COMPILED
+
+
+def auto_method(robot: Robot, samples: int) -> Method:
+    """The fastest inverse-dynamics tier available for ``robot`` without waiting for code
+    generation: the generated kernel's numba variant where it is already cached (and the motion
+    has at least :data:`AUTO_GENERATED_SAMPLES` samples), else :func:`recursion_tier`."""
+    if compiled_available() and samples >= AUTO_GENERATED_SAMPLES:
+        from serialdyn.codegen import cached_inverse_dynamics_kernel
+
+        if cached_inverse_dynamics_kernel(robot, "numba") is not None:
+            return Method.GENERATED
+    return recursion_tier(robot)
 
 
 def inverse_dynamics(robot: Robot, motion, dq=None, ddq=None, method: Method | str = Method.VIRTUAL_POWERS):
@@ -58,6 +107,9 @@ def inverse_dynamics(robot: Robot, motion, dq=None, ddq=None, method: Method | s
       of shape (N, n).
     - ``inverse_dynamics(robot, q, dq, ddq)``: at joint states of shape (n,) or (N, n); returns
       ``Q`` of the same shape, N or N m (see :func:`serialdyn.dynamics.single.inverse_dynamics_at`).
+
+    ``method="auto"`` takes the fastest available tier (:func:`auto_method`); the result's
+    ``method`` says which ran.
 
     Examples
     --------
@@ -76,13 +128,22 @@ def inverse_dynamics(robot: Robot, motion, dq=None, ddq=None, method: Method | s
         raise TypeError("inverse_dynamics(robot, motion, method): a Motion carries dq and ddq")
     if dq is not None:
         method = dq
+    if method == AUTO:
+        key = auto_method(robot, motion.samples)
+        if key is Method.GENERATED:
+            from serialdyn.codegen import generated_inverse_dynamics
+
+            return generated_inverse_dynamics(robot, motion, backend="numba")
+        return METHODS[key](robot, motion)
     try:
         key = Method(method)
     except ValueError:
-        valid = ", ".join(m.value for m in METHODS)
+        valid = ", ".join([*(m.value for m in METHODS), AUTO])
         raise ValueError(f"unknown method {method!r}; expected one of {valid}") from None
-    return METHODS[key](robot, motion)
+    # Without numba, the compiled recursion's own call explains what is missing.
+    return METHODS.get(key, _compiled)(robot, motion)
 
 
-__all__ = ["METHODS", "JointForces", "Method", "bias_forces", "forward_dynamics", "inverse_dynamics", "jacobian",
-           "mass_matrix", "newton_euler", "tip_pose", "virtual_powers"]
+__all__ = ["AUTO", "METHODS", "JointForces", "Method", "auto_method", "bias_forces", "forward_dynamics",
+           "inverse_dynamics", "jacobian", "mass_matrix", "newton_euler", "recursion_tier", "tip_pose",
+           "virtual_powers"]
