@@ -24,7 +24,18 @@ its largest: far above rounding error (1e-16), far below any pose a controller s
 
 def jacobian_columns(state: ChainState, body: int, r: V.Vec) -> list[tuple[V.Vec, V.Vec]]:
     """Columns ``(linear, angular)`` in T0 of the Jacobian of the point ``r`` (frame ``body``),
-    one per joint up to ``body``, in component form."""
+    one per joint up to ``body``, in component form.
+
+    Examples
+    --------
+    >>> from serialdyn.kinematics import chain_state
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> state = chain_state(ttr_robot().bodies, [0.1, 0.2, 0.3], [0, 0, 0], [0, 0, 0])
+    >>> jacobian_columns(state, 2, (0.0, 0.0, 0.0))
+    [((1, 0, 0), (0, 0, 0)), ((0, 1, 0), (0, 0, 0)), ((0, 0, 0), (0, 1, 0))]
+
+    O3 lies on the revolute axis: the slides move it, the revolute joint only turns its frame.
+    """
     a = state.a_k0[body]
     p = V.vadd(state.origin_0[body], V.mat_t_vec(a, r))
     cols = []
@@ -55,6 +66,22 @@ def point_jacobian_0(robot: Robot, motion: Motion, point: BodyPoint | str | None
     -------
     ndarray, shape (N, 6, n)
         Rows ``[v_P; omega]`` in T0 (m/s and rad/s per unit joint rate); columns in joint order.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> J = point_jacobian_0(ttr_robot(), ttr_motion(samples=5), "G")
+    >>> J.shape
+    (5, 6, 3)
+    >>> J[0, :, :2]
+    array([[1., 0.],
+           [0., 1.],
+           [0., 0.],
+           [0., 0.],
+           [0., 0.],
+           [0., 0.]])
+
+    The two slides move G along x0 and y0 and do not turn it.
     """
     return _jacobian_0(robot, motion, find_point(robot, point))[1]
 
@@ -66,6 +93,17 @@ def point_jacobian_body(robot: Robot, motion: Motion, point: BodyPoint | str | N
     -------
     ndarray, shape (N, 6, n)
         Rows ``[v_P; omega_k0]`` in frame k.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> robot, motion = ttr_robot(), ttr_motion(samples=5)
+    >>> J0, Jb = point_jacobian_0(robot, motion, "G"), point_jacobian_body(robot, motion, "G")
+    >>> np.allclose(np.linalg.norm(J0[:, :3], axis=1), np.linalg.norm(Jb[:, :3], axis=1))
+    True
+
+    The same velocities, in another frame: the columns keep their lengths.
     """
     pt = find_point(robot, point)
     state, jac0 = _jacobian_0(robot, motion, pt)
@@ -87,6 +125,13 @@ class Singularities:
         Samples with ``ratio <= rtol``.
     rtol : float
         The threshold used.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = singularities(np.array([np.eye(2), [[1.0, 0.0], [0.0, 0.0]]]), np.array([0.0, 1.0]))
+    >>> s.ratio, s.singular
+    (array([1., 0.]), array([False,  True]))
     """
 
     t: np.ndarray
@@ -124,7 +169,15 @@ class Singularities:
 
 
 def singularities(jacobian: np.ndarray, t: np.ndarray, rtol: float = SINGULAR_RTOL) -> Singularities:
-    """Rank loss of a batch of Jacobians ``(N, m, n)`` (for instance the positional rows ``[:, :3]``)."""
+    """Rank loss of a batch of Jacobians ``(N, m, n)`` (for instance the positional rows ``[:, :3]``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> J = np.array([[[1.0, 0.0], [0.0, 2.0]], [[1.0, 2.0], [2.0, 4.0]]])
+    >>> singularities(J, np.array([0.0, 0.5])).singular
+    array([False,  True])
+    """
     sv = np.linalg.svd(jacobian, compute_uv=False)
     largest = sv[:, 0]
     ratio = np.divide(sv[:, -1], largest, out=np.zeros_like(largest), where=largest > 0)

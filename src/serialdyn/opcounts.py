@@ -46,6 +46,12 @@ class OpCountReport:
         The generated, common-subexpression-eliminated kernel per sample.
     published : tuple of int
         (multiplications, additions) of the published recursive Newton-Euler algorithm for n joints.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> opcount(ttr_robot())
+    OpCountReport(robot='ttr', n=3: recursion 33 mul 19 add, generated 15 mul 7 add, published RNE 402 mul 345 add)
     """
 
     robot: Robot
@@ -116,5 +122,12 @@ def opcount(robot: Robot) -> OpCountReport:
 
 
 def table(robot: Robot) -> str:
-    """The operation-count table of ``robot`` as plain text."""
+    """The operation-count table of ``robot`` as plain text.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> print(table(ttr_robot()).splitlines()[0])
+    Operations per sample: ttr (3 joints: prismatic, prismatic, revolute)
+    """
     return opcount(robot).text()

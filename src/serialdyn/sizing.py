@@ -33,6 +33,16 @@ class ActuatorSizing:
         supply when it cannot recover energy.
     duration : float
         Length of the motion, s.
+
+    Examples
+    --------
+    >>> from serialdyn.dynamics import virtual_powers
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> from serialdyn.sizing import actuator_sizing
+    >>> motion = ttr_motion(samples=201)
+    >>> sizing = actuator_sizing(virtual_powers(ttr_robot(), motion), motion)
+    >>> sizing.joint_names, sizing.power.shape
+    (('f10', 'f21', 'm32'), (201, 3))
     """
 
     joint_names: tuple[str, ...]
@@ -51,7 +61,16 @@ class ActuatorSizing:
 
 
 def actuator_sizing(forces: JointForces, motion: Motion) -> ActuatorSizing:
-    """Peaks, RMS, power and energy of every actuator along ``motion``."""
+    """Peaks, RMS, power and energy of every actuator along ``motion``.
+
+    Examples
+    --------
+    >>> from serialdyn.dynamics import virtual_powers
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> motion = ttr_motion(samples=201)
+    >>> actuator_sizing(virtual_powers(ttr_robot(), motion), motion).peak.round(5)
+    array([0.05112, 0.03084, 0.04234])
+    """
     if forces.Q.shape != motion.dq.shape:
         raise ValueError(f"forces have shape {forces.Q.shape}, the motion's rates {motion.dq.shape}")
     t = motion.t

@@ -10,7 +10,15 @@ import numpy as np
 
 
 class Method(StrEnum):
-    """Inverse-dynamics methods; the paper states that all give the same results (section 2)."""
+    """Inverse-dynamics methods; the paper states that all give the same results (section 2).
+
+    Examples
+    --------
+    >>> Method("newton-euler")
+    <Method.NEWTON_EULER: 'newton-euler'>
+    >>> [m.value for m in Method]
+    ['virtual-powers', 'newton-euler', 'lagrange', 'generated']
+    """
 
     VIRTUAL_POWERS = "virtual-powers"
     NEWTON_EULER = "newton-euler"
@@ -38,6 +46,14 @@ class JointForces:
         the joint names when not given.
     units : tuple of str
         Unit of each column, ``N`` or ``N m``; empty when not known.
+
+    Examples
+    --------
+    >>> from serialdyn.dynamics import virtual_powers
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> forces = virtual_powers(ttr_robot(), ttr_motion(samples=201))
+    >>> forces.Q.shape, forces.actuator_names, forces.units
+    ((201, 3), ('f10', 'f21', 'm32'), ('N', 'N', 'N m'))
     """
 
     t: np.ndarray

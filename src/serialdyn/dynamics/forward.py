@@ -30,7 +30,18 @@ DEFINITE_RTOL = 1e-12
 
 
 class SingularMassMatrix(ValueError):
-    """The mass matrix is not symmetric positive definite at some sample; the message names it."""
+    """The mass matrix is not symmetric positive definite at some sample; the message names it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> try:
+    ...     check_positive_definite(ttr_robot(), np.zeros((1, 3, 3)))
+    ... except SingularMassMatrix as exc:
+    ...     print(str(exc)[:53])
+    ttr: mass matrix is not positive definite at sample 0
+    """
 
 
 def _states(robot: Robot, **arrays: np.ndarray) -> dict[str, np.ndarray]:
@@ -68,6 +79,15 @@ def mass_matrix(robot: Robot, q: np.ndarray) -> np.ndarray:
     -------
     ndarray, shape (N, n, n)
         Symmetric; entry (i, j) in kg, kg m or kg m^2 according to the joint types.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> M = mass_matrix(ttr_robot(), ttr_motion(samples=5).q)
+    >>> M.shape, M[0].round(3)
+    ((5, 3, 3), array([[ 7.5  ,  0.   , -0.112],
+           [ 0.   ,  4.   ,  0.   ],
+           [-0.112,  0.   ,  0.011]]))
     """
     q = _states(robot, q=q)["q"]
     samples, n = q.shape
@@ -110,6 +130,15 @@ def bias_forces(robot: Robot, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
     ndarray, shape (N, n)
         In N (prismatic) or N m (revolute): the actuator forces that hold the joints at zero
         acceleration.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> bias_forces(ttr_robot(), np.array([[0.1, 0.2, 0.3]]), np.zeros((1, 3))).round(4)
+    array([[0.    , 0.    , 0.3261]])
+
+    At rest, only gravity on the electrode arm remains: the slides carry no weight.
     """
     s = _states(robot, q=q, dq=dq)
     return newton_euler_forces(robot, s["q"], s["dq"], np.zeros_like(s["q"]))
@@ -117,7 +146,15 @@ def bias_forces(robot: Robot, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
 
 def check_positive_definite(robot: Robot, mass: np.ndarray, t: np.ndarray | None = None) -> None:
     """Raise :class:`SingularMassMatrix` naming the first sample where ``mass`` (N, n, n) is not
-    positive definite (smallest eigenvalue at most :data:`DEFINITE_RTOL` times the largest)."""
+    positive definite (smallest eigenvalue at most :data:`DEFINITE_RTOL` times the largest).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> robot = ttr_robot()
+    >>> check_positive_definite(robot, mass_matrix(robot, ttr_motion(samples=5).q)) is None
+    True
+    """
     eig = np.linalg.eigvalsh(mass)
     bad = np.flatnonzero(eig[:, 0] <= DEFINITE_RTOL * np.abs(eig).max(axis=1))
     if bad.size:
@@ -152,6 +189,16 @@ def forward_dynamics(robot: Robot, t: np.ndarray, q: np.ndarray, dq: np.ndarray,
     ------
     SingularMassMatrix
         If M is not positive definite at some sample (named in the message).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.dynamics import virtual_powers
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> robot, motion = ttr_robot(), ttr_motion(samples=201)
+    >>> Q = virtual_powers(robot, motion).Q
+    >>> np.allclose(forward_dynamics(robot, motion.t, motion.q, motion.dq, Q).ddq, motion.ddq)
+    True
     """
     s = _states(robot, q=q, dq=dq, Q=Q)
     t = np.asarray(t, dtype=float)

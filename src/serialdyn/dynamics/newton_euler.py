@@ -183,6 +183,15 @@ def newton_euler(robot: Robot, motion: Motion) -> JointForces:
     -------
     JointForces
         ``Q`` of shape (N, n), in N (prismatic) or N m (revolute).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.dynamics import virtual_powers
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> robot, motion = ttr_robot(), ttr_motion(samples=201)
+    >>> np.allclose(newton_euler(robot, motion).Q, virtual_powers(robot, motion).Q)
+    True
     """
     motion.require_joints(robot)
     with np.errstate(over="ignore", invalid="ignore"):

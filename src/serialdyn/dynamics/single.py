@@ -318,7 +318,13 @@ def _kernels() -> dict | None:
 
 
 def compiled() -> bool:
-    """Whether the single-state calls run compiled (numba installed)."""
+    """Whether the single-state calls run compiled (numba installed).
+
+    Examples
+    --------
+    >>> isinstance(compiled(), bool)
+    True
+    """
     return _kernels() is not None
 
 

@@ -137,6 +137,13 @@ def virtual_powers(robot: Robot, motion: Motion, chunk: int = DEFAULT_CHUNK, thr
     -------
     JointForces
         ``Q`` of shape (N, n), in N or N m.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> forces = virtual_powers(ttr_robot(), ttr_motion(samples=201))
+    >>> forces.Q.shape, abs(forces.Q).max(axis=0).round(5)
+    ((201, 3), array([0.05112, 0.03084, 0.04234]))
     """
     motion.require_joints(robot)
     if chunk < 1:

@@ -21,6 +21,18 @@ class DescriptionError(ValueError):
         The element: ``body 3 ('arm')``, ``joint 'elbow_joint'``, ``column 'dq2'``, ...
     what : str
         What is wrong and what was expected.
+
+    Examples
+    --------
+    >>> err = DescriptionError("expected a number, got 'heavy'", file="arm.toml", line=3, element="body 2 ('arm')")
+    >>> print(err)
+    arm.toml:3: body 2 ('arm'): expected a number, got 'heavy'
+    >>> from serialdyn.io import load_robot
+    >>> try:
+    ...     load_robot("examples/seams/paper.toml")
+    ... except DescriptionError as exc:
+    ...     print(exc.file, exc.line)
+    examples/seams/paper.toml 9
     """
 
     def __init__(self, what: str, *, file: str | os.PathLike | None = None, line: int | None = None,

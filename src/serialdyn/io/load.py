@@ -36,6 +36,13 @@ def load_robot(spec: str | os.PathLike, *, tip: str | None = None, lock: Mapping
     DescriptionError
         For a missing or unreadable file and any malformed content, with the file and the line
         (TOML, CSV) or element (URDF).
+
+    Examples
+    --------
+    >>> load_robot("ttr").actuator_names
+    ('f10', 'f21', 'm32')
+    >>> load_robot("examples/robots/puma560.toml").n
+    6
     """
     text_spec = os.fspath(spec)
     path = Path(text_spec)

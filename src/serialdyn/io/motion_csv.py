@@ -49,7 +49,14 @@ def force_header(robot: Robot) -> list[str]:
 
 
 def motion_columns(robot: Robot) -> list[str]:
-    """The generic header of a motion of ``robot``: ``t, q1..qn, dq1..dqn, ddq1..ddqn``."""
+    """The generic header of a motion of ``robot``: ``t, q1..qn, dq1..dqn, ddq1..ddqn``.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> motion_columns(ttr_robot())
+    ['t', 'q1', 'q2', 'q3', 'dq1', 'dq2', 'dq3', 'ddq1', 'ddq2', 'ddq3']
+    """
     n = robot.n
     return ["t"] + [f"{p}q{j + 1}" for p in ("", "d", "dd") for j in range(n)]
 

@@ -59,7 +59,17 @@ _ALTERNATIVES = {"weave": (("width", "amplitude"), ("amplitude", "width"), ("fre
 
 class WeldError(ValueError):
     """A weld that cannot be set up as asked: a weave joint the robot does not have, a closed form
-    asked where none applies, a weave the seam cannot carry. The message says what to change."""
+    asked where none applies, a weave the seam cannot carry. The message says what to change.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> try:
+    ...     joint_index(ttr_robot(), "x")
+    ... except WeldError as exc:
+    ...     print(exc)
+    weave joint 'x': expected one of lambda10, lambda21, phi32 or 1..3
+    """
 
 
 def joint_index(robot: Robot, joint: str | int) -> int:
@@ -87,6 +97,15 @@ def tool_point(robot: Robot, spec: WeldSpec, point: str | BodyPoint | None = Non
     the TTR robot and the robot's tip otherwise; moved by the seam file's tool ``offset``.
 
     Raises :class:`serialdyn.model.PointError` for a point the robot does not have.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import load_weld
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> tool_point(ttr_robot(), load_weld("examples/seams/paper.toml")).name
+    'O3'
+    >>> tool_point(ttr_robot(), load_weld("examples/seams/paper.toml"), "G").position
+    array([ 0.  , -0.15,  0.  ])
     """
     name = point or spec.tool.point or (TTR_POINT if ttr_geometry(robot) is not None else None)
     base = find_point(robot, name)

@@ -64,6 +64,15 @@ class WeldResult:
     spin : SpinChoice or None
         For a 5-axis torch (``free_rotation``), the spin about its axis chosen along the seam
         (:mod:`serialdyn.weld.spin`); ``spec.torch.rotation`` is then that law.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> result = weld("ttr", "examples/seams/ttr_line.toml")
+    >>> result.motion.q.shape == (len(result.motion.t), 3)
+    True
+    >>> "forces.csv" in result.tables()
+    True
     """
 
     robot: Robot

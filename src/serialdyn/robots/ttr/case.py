@@ -55,6 +55,13 @@ class TTRCase:
         Samples where the tip's positional Jacobian is singular.
     sizing : ActuatorSizing
         Peaks, RMS, powers (N, 3) W and energies J of the actuators.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> case = paper_case(samples=201)
+    >>> case.forces.Q.shape, np.allclose(case.forces.Q, case.closed_form.Q)
+    ((201, 3), True)
     """
 
     params: TTRParameters
