@@ -28,6 +28,8 @@ WITH_EXAMPLES = (
     "serialdyn.opcounts",
     "serialdyn.io",
     "serialdyn.io.motion_csv",
+    "serialdyn.checks",
+    "serialdyn.closed_form",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

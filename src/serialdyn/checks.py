@@ -51,6 +51,13 @@ class Comparison:
         Largest ``|a - b|`` over samples and entries, in the quantity's units.
     rel_err : float
         ``abs_err`` over the largest ``|a|`` or ``|b|``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> (pair,) = compare("Q", {"a": np.ones((3, 2)), "b": np.ones((3, 2)) + 1e-12})
+    >>> pair.first, pair.second, pair.ok
+    ('a', 'b', True)
     """
 
     quantity: str
@@ -65,7 +72,15 @@ class Comparison:
 
 
 def random_states(robot: Robot, samples: int, seed: int) -> Motion:
-    """Random positions within the stroke limits (else a turn or +-1 m), rates and accelerations."""
+    """Random positions within the stroke limits (else a turn or +-1 m), rates and accelerations.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> motion = random_states(ttr_robot(), samples=4, seed=0)
+    >>> motion.q.shape, motion.ddq.shape
+    ((4, 3), (4, 3))
+    """
     rng = np.random.default_rng(seed)
     q = np.empty((samples, robot.n))
     dq = np.empty((samples, robot.n))
@@ -84,7 +99,15 @@ def random_states(robot: Robot, samples: int, seed: int) -> Motion:
 
 
 def compare(quantity: str, values: dict[str, np.ndarray]) -> list[Comparison]:
-    """Every pair of sources of one quantity, in the order given."""
+    """Every pair of sources of one quantity, in the order given.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> values = {"a": np.ones(3), "b": np.ones(3), "c": np.full(3, 1.5)}
+    >>> [(p.first, p.second, round(p.rel_err, 3)) for p in compare("Q", values)]
+    [('a', 'b', 0.0), ('a', 'c', 0.333), ('b', 'c', 0.333)]
+    """
     out = []
     for (a, x), (b, y) in itertools.combinations(values.items(), 2):
         err = float(np.abs(x - y).max())
@@ -94,7 +117,16 @@ def compare(quantity: str, values: dict[str, np.ndarray]) -> list[Comparison]:
 
 
 def evaluate(robot: Robot, motion: Motion) -> tuple[list[Comparison], list[str]]:
-    """The comparisons, and a line for each source that could not be evaluated and why."""
+    """The comparisons, and a line for each source that could not be evaluated and why.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot = ttr_robot()
+    >>> comparisons, skipped = evaluate(robot, random_states(robot, 4, 0))
+    >>> all(c.ok for c in comparisons), skipped
+    (True, [])
+    """
     skipped: list[str] = []
     forces: dict[str, np.ndarray] = {}
     masses: dict[str, np.ndarray] = {Method.NEWTON_EULER.value: mass_matrix(robot, motion.q)}
@@ -136,6 +168,13 @@ class CheckReport:
         Every pair of sources of Q (N or N m), M and h, in order.
     skipped : tuple of str
         A line for each source that could not be evaluated, and why.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> report = check(ttr_robot(), samples=4)
+    >>> report.ok, report.failed
+    (True, ())
     """
 
     robot: Robot
@@ -270,5 +309,11 @@ def check(robot: Robot, samples: int = DEFAULT_SAMPLES, seed: int = 0) -> CheckR
 
 
 def lagrange_module():
-    """``serialdyn.dynamics.lagrange``, imported when first needed (it brings in SymPy)."""
+    """``serialdyn.dynamics.lagrange``, imported when first needed (it brings in SymPy).
+
+    Examples
+    --------
+    >>> lagrange_module().__name__
+    'serialdyn.dynamics.lagrange'
+    """
     return importlib.import_module("serialdyn.dynamics.lagrange")

@@ -30,6 +30,12 @@ class SymbolicResult:
         The robot's name.
     markdown, latex, python : str
         The documents (see :data:`FORMATS`).
+
+    Examples
+    --------
+    >>> result = symbolic("ttr")
+    >>> result.robot, result.python.splitlines()[0]
+    ('ttr', '# TTR robot: actuator forces, eq. (20)-(21)')
     """
 
     robot: str
@@ -105,14 +111,29 @@ def symbolic(robot: Robot | str, symbols: list[str] | None = None, digits: int |
 
 def ttr_document(fmt: str = "markdown", symbols: list[str] | None = None, digits: int | None = DEFAULT_DIGITS,
                  params=None) -> str:
-    """The TTR robot's closed forms in the paper's notation, in one format (see :func:`ttr_documents`)."""
+    """The TTR robot's closed forms in the paper's notation, in one format (see :func:`ttr_documents`).
+
+    Examples
+    --------
+    >>> for line in ttr_document("python").splitlines()[1:4]:
+    ...     print(line)
+    f10 = ddlambda10*(m1 + m2 + m3) + l3*m3*(-ddphi32*cos(phi32) + dphi32**2*sin(phi32))/2
+    f21 = ddlambda21*(m2 + m3)
+    m32 = J3*ddphi32 + l3*m3*(-ddlambda10*cos(phi32) + g*sin(phi32))/2
+    """
     return ttr_documents(symbols, digits, params, (fmt,))[fmt]
 
 
 def ttr_documents(symbols: list[str] | None = None, digits: int | None = DEFAULT_DIGITS, params=None,
                   formats=FORMATS) -> dict[str, str]:
     """The TTR robot's closed forms in the paper's notation, in the joint variables and along the
-    paper's motion as functions of t, derived once and written in each of ``formats``."""
+    paper's motion as functions of t, derived once and written in each of ``formats``.
+
+    Examples
+    --------
+    >>> sorted(ttr_documents(formats=("markdown", "python")))
+    ['markdown', 'python']
+    """
     from serialdyn import symbolic as S
 
     if symbols is None:
@@ -163,14 +184,28 @@ def ttr_documents(symbols: list[str] | None = None, digits: int | None = DEFAULT
 
 def robot_document(robot: Robot, fmt: str = "markdown", symbols: list[str] | None = None,
                    digits: int | None = DEFAULT_DIGITS) -> str:
-    """Closed forms of the actuator forces of any chain, in one format (see :func:`robot_documents`)."""
+    """Closed forms of the actuator forces of any chain, in one format (see :func:`robot_documents`).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot_document(ttr_robot(), "latex").splitlines()[0]
+    '% ttr: actuator forces, eq. (20)-(21)'
+    """
     return robot_documents(robot, symbols, digits, (fmt,))[fmt]
 
 
 def robot_documents(robot: Robot, symbols: list[str] | None = None, digits: int | None = DEFAULT_DIGITS,
                     formats=FORMATS) -> dict[str, str]:
     """Closed forms of the actuator forces of any chain (simplified where small enough; otherwise
-    as common subexpressions), derived once and written in each of ``formats``."""
+    as common subexpressions), derived once and written in each of ``formats``.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> sorted(robot_documents(ttr_robot(), formats=("latex",)))
+    ['latex']
+    """
     from serialdyn import symbolic as S
 
     model = S.symbolic_model(robot, symbols if symbols is not None else "none")
