@@ -30,6 +30,8 @@ WITH_EXAMPLES = (
     "serialdyn.io.motion_csv",
     "serialdyn.checks",
     "serialdyn.closed_form",
+    "serialdyn.kinematics",
+    "serialdyn.diagnostics",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

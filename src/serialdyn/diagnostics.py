@@ -35,7 +35,13 @@ ORDER_NAMES = ("value", "rate", "acceleration")
 @dataclass(frozen=True)
 class Event:
     """A breakpoint of the motion: time (s), a label for reports, and its kind (``"start"``,
-    ``"end"``, ``"seam join"``, ``"time law"``, ``"weave"``, ``"weave ramp"``)."""
+    ``"end"``, ``"seam join"``, ``"time law"``, ``"weave"``, ``"weave ramp"``).
+
+    Examples
+    --------
+    >>> Event(1.0, "end of the ramp", "time law").kind
+    'time law'
+    """
 
     t: float
     label: str
@@ -58,6 +64,14 @@ class Channel:
         Value, and where present rate and acceleration, just before and just after each event.
     scale : tuple of ndarray, each of shape (k,)
         Magnitude of each order over the whole motion, the yardstick for a step.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> zero, half, one = np.zeros((1, 1)), np.full((1, 1), 0.5), np.ones(1)
+    >>> channel = Channel("joints", ("q1",), (("m",), ("m/s",)), (zero, zero), (zero, half), (one, one))
+    >>> continuity([Event(1.0, "ramp", "time law")], [channel])
+    Continuity(1 events, 1 steps above 1e-08 in joints)
     """
 
     name: str
@@ -74,6 +88,15 @@ class Step:
 
     ``order`` is 0 for the value, 1 for the rate, 2 for the acceleration; ``size`` is
     ``|right - left|`` in ``unit``; ``relative`` is ``size / scale``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> zero, half, one = np.zeros((1, 1)), np.full((1, 1), 0.5), np.ones(1)
+    >>> channel = Channel("joints", ("q1",), (("m",), ("m/s",)), (zero, zero), (zero, half), (one, one))
+    >>> (step,) = continuity([Event(1.0, "ramp", "time law")], [channel]).steps
+    >>> step.what, step.size, step.unit
+    ('d/dt q1', 0.5, 'm/s')
     """
 
     t: float
@@ -96,7 +119,19 @@ class Step:
 
 @dataclass(frozen=True)
 class Continuity:
-    """Steps found at the events of a motion (only those above ``rtol``)."""
+    """Steps found at the events of a motion (only those above ``rtol``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> zero, half, one = np.zeros((1, 1)), np.full((1, 1), 0.5), np.ones(1)
+    >>> channel = Channel("joints", ("q1",), (("m",), ("m/s",)), (zero, zero), (zero, half), (one, one))
+    >>> found = continuity([Event(1.0, "ramp", "time law")], [channel])
+    >>> found.smooth, found.lowest_order("joints")
+    (False, 1)
+
+    The value is continuous, its rate steps by 0.5 m/s.
+    """
 
     events: tuple[Event, ...]
     steps: tuple[Step, ...]
@@ -133,6 +168,14 @@ def continuity(events, channels, rtol: float = CONTINUITY_RTOL) -> Continuity:
     rtol : float
         A step is reported when ``|right - left| > rtol * max(scale, |left|, |right|)``, with the scale
         of each component at least :data:`CHANNEL_FLOOR` of the largest in its channel.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> same = np.ones((1, 1))
+    >>> channel = Channel("tool point", ("x",), (("m",),), (same,), (same,), (np.ones(1),))
+    >>> continuity([Event(0.0, "start", "start")], [channel]).smooth
+    True
     """
     events = tuple(events)
     steps: list[Step] = []
@@ -174,6 +217,13 @@ class JointLimit:
         Largest ``|Q|`` (N or N m; NaN when no forces were given) and the effort limit.
     first_violation : float or None
         Time of the first sample beyond any limit, s.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> first = joint_limits(ttr_robot(), ttr_motion(samples=201)).joints[0]
+    >>> first.name, round(first.stroke, 4), first.ok
+    ('lambda10', 0.1, True)
     """
 
     name: str
@@ -200,6 +250,16 @@ class JointLimit:
 
 @dataclass(frozen=True)
 class LimitReport:
+    """The :class:`JointLimit` of every joint, in the robot's order.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> report = joint_limits(ttr_robot(), ttr_motion(samples=201))
+    >>> report.ok, [j.name for j in report.joints]
+    (True, ['lambda10', 'lambda21', 'phi32'])
+    """
+
     joints: tuple[JointLimit, ...]
 
     @property
@@ -211,6 +271,15 @@ def joint_limits(robot: Robot, motion: Motion, forces: np.ndarray | None = None)
     """Stroke, rate and effort of every joint along ``motion`` against ``Body`` limits.
 
     ``forces`` is the generalised force Q of shape (N, n), if known.
+
+    Examples
+    --------
+    >>> from serialdyn.dynamics import virtual_powers
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> robot, motion = ttr_robot(), ttr_motion(samples=201)
+    >>> report = joint_limits(robot, motion, virtual_powers(robot, motion).Q)
+    >>> round(report.joints[0].effort_peak, 5)
+    0.05112
     """
     out = []
     units = joint_units(robot).position
@@ -240,6 +309,13 @@ class Manipulability:
         ``sqrt(det(J^T J))`` otherwise (m^k for k positional rows).
     singular : Singularities
         ``sigma_min / sigma_max`` and the singular samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> m = manipulability(np.array([2 * np.eye(2), [[1.0, 0.0], [0.0, 0.0]]]), np.array([0.0, 1.0]))
+    >>> m.value, m.singular.singular
+    (array([4., 0.]), array([False,  True]))
     """
 
     t: np.ndarray
@@ -259,7 +335,14 @@ class Manipulability:
 
 
 def manipulability(jacobian: np.ndarray, t: np.ndarray, rtol: float = SINGULAR_RTOL) -> Manipulability:
-    """Manipulability and singularities of a batch of Jacobians ``(N, m, k)``."""
+    """Manipulability and singularities of a batch of Jacobians ``(N, m, k)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> manipulability(np.array([[[1.0, 0.0, 0.0], [0.0, 3.0, 0.0]]]), np.array([0.0])).value
+    array([3.])
+    """
     sv = np.linalg.svd(jacobian, compute_uv=False)
     return Manipulability(np.asarray(t), np.prod(sv, axis=1), singularities(jacobian, t, rtol))
 
@@ -267,7 +350,15 @@ def manipulability(jacobian: np.ndarray, t: np.ndarray, rtol: float = SINGULAR_R
 def weld_events(seam, law, weave=None) -> tuple[Event, ...]:
     """The breakpoints of a weld, sorted by time, those at one instant merged: the start and the end,
     the time law's breakpoints (ramps, dwells), the seam's joins, the weave's edges and the ends of
-    its amplitude ramps."""
+    its amplitude ramps.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import load_weld
+    >>> spec = load_weld("examples/seams/ttr_line.toml")
+    >>> [event.kind for event in weld_events(spec.seam, spec.law)]
+    ['start', 'time law', 'time law', 'end']
+    """
     from serialdyn.motion.timelaws import TravelLaw
     from serialdyn.motion.weaving import travel_times
 

@@ -43,6 +43,13 @@ class ChainState:
     ``origin_0[k]`` the orientation and origin of frame k in T0; ``omega``, ``epsilon``, ``v``,
     ``gamma`` the angular velocity and acceleration of body k and the velocity and acceleration
     of O_k, all in frame k.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> state = chain_state(ttr_robot().bodies, [0.1, 0.2, 0.3], [0, 0, 0], [0, 0, 0])
+    >>> len(state.origin_0), [round(float(x), 3) for x in state.origin_0[2]]
+    (3, [0.1, 0.3, 1.0])
     """
 
     joints: tuple[JointType, ...]
@@ -67,6 +74,16 @@ def chain_state(bodies: Sequence[Any], q: Sequence, dq: Sequence, ddq: Sequence,
         One entry per joint: NumPy arrays of shape (N,), numbers or SymPy expressions.
     trig : namespace
         ``sin`` and ``cos`` for the scalar type.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> motion = ttr_motion(samples=5)
+    >>> q, dq, ddq = joint_columns(motion)
+    >>> state = chain_state(ttr_robot().bodies, q, dq, ddq)
+    >>> stack_vecs(state.origin_0, 5).shape
+    (5, 3, 3)
     """
     joints = tuple(JointType(b.joint) for b in bodies)
     a_kk1: list[V.Mat] = []
@@ -120,7 +137,16 @@ def chain_state(bodies: Sequence[Any], q: Sequence, dq: Sequence, ddq: Sequence,
 @dataclass(frozen=True)
 class PointState:
     """Component form of a body point's motion: position, velocity, acceleration in T0 and the
-    velocity and acceleration in the body's frame (eq. 6, 14)."""
+    velocity and acceleration in the body's frame (eq. 6, 14).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> state = chain_state(ttr_robot().bodies, [0.1, 0.2, 0.0], [0, 0, 0], [0, 0, 0])
+    >>> tip = point_state(state, 2, (0.0, -0.15, 0.0))
+    >>> [round(float(x), 3) for x in tip.position_0]
+    [0.1, 0.3, 0.85]
+    """
 
     position_0: V.Vec
     velocity_0: V.Vec
@@ -134,6 +160,13 @@ def point_state(state: ChainState, body: int, r: V.Vec) -> PointState:
 
     ``v_P = v_k0 + w~_k0 r``, ``gamma_P = gamma_k0 + (e~_k0 + w~_k0^2) r``,
     ``r_0^P = r_k0 + a_k0^T r``.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> state = chain_state(ttr_robot().bodies, [0.1, 0.2, 0.0], [1.0, 0, 0], [0, 0, 0])
+    >>> [float(x) for x in point_state(state, 2, (0.0, -0.15, 0.0)).velocity_0]
+    [1.0, 0.0, 0.0]
     """
     a = state.a_k0[body]
     w, e = state.omega[body], state.epsilon[body]
@@ -145,23 +178,51 @@ def point_state(state: ChainState, body: int, r: V.Vec) -> PointState:
 
 
 def joint_columns(motion: Motion) -> tuple[list, list, list]:
-    """Contiguous per-joint columns of a motion, as the recursion takes them."""
+    """Contiguous per-joint columns of a motion, as the recursion takes them.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion
+    >>> q, dq, ddq = joint_columns(ttr_motion(samples=5))
+    >>> len(q), q[0].shape
+    (3, (5,))
+    """
     return (list(np.ascontiguousarray(motion.q.T)), list(np.ascontiguousarray(motion.dq.T)),
             list(np.ascontiguousarray(motion.ddq.T)))
 
 
 def full(x, n: int) -> np.ndarray:
-    """A component (exact number or array over samples) as an array of shape (N,)."""
+    """A component (exact number or array over samples) as an array of shape (N,).
+
+    Examples
+    --------
+    >>> full(2.0, 3)
+    array([2., 2., 2.])
+    """
     return np.broadcast_to(np.asarray(x, dtype=float), (n,))
 
 
 def stack_vecs(vecs: Sequence[V.Vec], n: int) -> np.ndarray:
-    """Component vectors of several bodies as an array (N, len(vecs), 3)."""
+    """Component vectors of several bodies as an array (N, len(vecs), 3).
+
+    Examples
+    --------
+    >>> stack_vecs([(1.0, 2.0, 3.0)], 2)
+    array([[[1., 2., 3.]],
+    <BLANKLINE>
+           [[1., 2., 3.]]])
+    """
     return np.stack([np.stack([full(c, n) for c in vec], axis=-1) for vec in vecs], axis=1)
 
 
 def stack_mats(mats: Sequence[V.Mat], n: int) -> np.ndarray:
-    """Component matrices of several bodies as an array (N, len(mats), 3, 3)."""
+    """Component matrices of several bodies as an array (N, len(mats), 3, 3).
+
+    Examples
+    --------
+    >>> stack_mats([((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))], 2).shape
+    (2, 1, 3, 3)
+    """
     return np.stack([np.stack([np.stack([full(c, n) for c in row], axis=-1) for row in m], axis=-2)
                      for m in mats], axis=1)
 
@@ -188,6 +249,13 @@ class Kinematics:
         omega_k0 (rad/s) and epsilon_k0 (rad/s^2) in frame k.
     v, gamma : ndarray, shape (N, n, 3)
         v_k0 (m/s) and gamma_k0 (m/s^2), velocity and acceleration of O_k, in frame k.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> kin = kinematics(ttr_robot(), ttr_motion(samples=5))
+    >>> kin.omega.shape, kin.origin_0.shape
+    ((5, 3, 3), (5, 3, 3))
     """
 
     t: np.ndarray
@@ -202,7 +270,14 @@ class Kinematics:
 
 
 def kinematics(robot: Robot, motion: Motion) -> Kinematics:
-    """Recursive kinematics of every body along ``motion``."""
+    """Recursive kinematics of every body along ``motion``.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> kinematics(ttr_robot(), ttr_motion(samples=5)).origin_0[0, 2]
+    array([0. , 0.1, 1. ])
+    """
     motion.require_joints(robot)
     n = motion.samples
     s = chain_state(robot.bodies, *joint_columns(motion))
@@ -231,6 +306,13 @@ class PointKinematics:
         In T0: m, m/s, m/s^2.
     velocity, acceleration : ndarray, shape (N, 3)
         The same vectors in the frame of the body that carries the point (the paper's v_G, gamma_G).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> tip = point_kinematics(ttr_robot(), ttr_motion(samples=5), "G")
+    >>> tip.position_0.shape, tip.velocity_0.shape, tip.acceleration_0.shape
+    ((5, 3), (5, 3), (5, 3))
     """
 
     t: np.ndarray
@@ -246,6 +328,12 @@ def point_kinematics(robot: Robot, motion: Motion, point: BodyPoint | str | None
 
     ``point`` is a :class:`BodyPoint`, the name of one of the robot's points or ``O<k>``, or
     ``None`` for the robot's tip (see :func:`serialdyn.model.find_point`).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> point_kinematics(ttr_robot(), ttr_motion(samples=5), "G").position_0[0]
+    array([0.  , 0.1 , 0.85])
     """
     motion.require_joints(robot)
     point = find_point(robot, point)
