@@ -31,14 +31,19 @@ def readme_with(report_text: str, readme: str) -> str:
     return f"{head}{BEGIN}\n{report_text.strip()}\n{END}{tail}"
 
 
-def files(result: dict) -> dict[str, bytes]:
+def recorded_runs(folder: Path = RESULTS) -> list[dict]:
+    """The full runs recorded in ``folder`` (``bench-<date>.json``)."""
+    return [json.loads(p.read_text()) for p in sorted(folder.glob("bench-*.json"))]
+
+
+def files(result: dict, previous: dict | None = None) -> dict[str, bytes]:
     """The result's files by name."""
     from serialdyn.figures import figure_bytes
 
     quick = result["config"]["name"] != "full"
     stem, plot = ("quick", "cost_growth_quick.png") if quick else ("latest", "cost_growth.png")
     data = json.dumps(result, indent=1).encode()
-    out = {f"{stem}.json": data, f"{stem}.md": report.markdown(result, f"benchmarks/results/{plot}").encode(),
+    out = {f"{stem}.json": data, f"{stem}.md": report.markdown(result, f"benchmarks/results/{plot}", previous).encode(),
            plot: figure_bytes(report.growth_figure(result), "png")}
     if not quick:
         stamp = result["environment"]["date"].replace(":", "").replace("-", "")[:15]
@@ -61,9 +66,11 @@ def main(argv: list[str] | None = None) -> int:
     result = suite.run(config, progress)
     result["single_state"] = single_state.run(args.quick)
     result["control"] = control.run(args.quick)
-    written = write_folder(args.out, files(result))
+    previous = report.previous_on_other_cpu(result, recorded_runs(args.out)) if not args.quick else None
+    written = write_folder(args.out, files(result, previous))
     if not args.quick and args.out.resolve() == RESULTS:
-        text = readme_with(report.markdown(result, "benchmarks/results/cost_growth.png"), README.read_text())
+        text = readme_with(report.markdown(result, "benchmarks/results/cost_growth.png", previous),
+                           README.read_text())
         written += write_folder(README.parent, {README.name: text.encode()})
     print(report.markdown(result))
     print(single_state.markdown(result["single_state"]))
@@ -73,7 +80,10 @@ def main(argv: list[str] | None = None) -> int:
         from benchmarks import sweep
 
         sweep.main(["--quick"] * args.quick + ["--out", str(args.out)])
-    return 0
+    failed = suite.failures(result)
+    for t in failed:
+        print(f"target not met: {t['target']}", file=sys.stderr)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

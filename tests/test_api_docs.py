@@ -26,7 +26,6 @@ WITH_EXAMPLES = (
     "serialdyn.weld",
     "serialdyn.robots.ttr.case",
     "serialdyn.opcounts",
-    "serialdyn.io",
     "serialdyn.io.motion_csv",
     "serialdyn.checks",
     "serialdyn.closed_form",
@@ -36,7 +35,7 @@ WITH_EXAMPLES = (
 
 # Packages the reference documents through their package page, and private or internal parts.
 NOT_DOCUMENTED_SEPARATELY = re.compile(
-    r"\._|^serialdyn\.(commands|cli|parallel|__main__)|^serialdyn\.(control|studies|report|figures|io|motion|weld|"
+    r"\._|^serialdyn\.(commands|cli|parallel|data|__main__)|^serialdyn\.(control|studies|report|figures|io|motion|weld|"
     r"robots|dynamics)\.\w+$")
 
 

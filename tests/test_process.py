@@ -193,14 +193,14 @@ def test_the_uniform_law_in_a_seam_file_equals_the_option():
 
 BAD_PROCESS = [
     ("efficiency = 1.5\nvoltage = 20\ncurrent = 150\n", 8,
-     r"\[process\] efficiency: expected the arc's thermal efficiency, 0 to 1, got 1\.5"),
+     r"\[process\]: efficiency: expected the arc's thermal efficiency, 0 to 1, got 1\.5"),
     ("voltage = 20\nefficiency = 0.8\n", 7, r"\[process\]: missing key 'current'"),
     ("arc_power = 3000\nvoltage = 20\ncurrent = 150\nefficiency = 0.8\n", 8,
-     r"\[process\] arc_power: give either voltage and current or arc_power"),
-    ("arc_power = 3000\nefficiency = 0.8\nwire_feed = 0.1\n", 10, r"\[process\] wire_feed: expected both wire_feed"),
+     r"\[process\]: arc_power: give either voltage and current or arc_power"),
+    ("arc_power = 3000\nefficiency = 0.8\nwire_feed = 0.1\n", 10, r"\[process\]: wire_feed: expected both wire_feed"),
     ("arc_power = -3\nefficiency = 0.8\n", 8,
-     r"\[process\] arc_power: expected the arc power U I, W: a finite number > 0, got -3"),
-    ("arc_power = 3000\nefficency = 0.8\n", 9, r"\[process\] efficency: unknown key"),
+     r"\[process\]: arc_power: expected the arc power U I, W: a finite number > 0, got -3"),
+    ("arc_power = 3000\nefficency = 0.8\n", 9, r"\[process\]: efficency: unknown key"),
 ]
 
 

@@ -190,13 +190,13 @@ def test_the_five_axis_task_keeps_the_axis_and_spends_the_spin_away_from_singula
 
 
 BAD_TORCH = [
-    ('[torch]\nwork_angle = "steep"\n', 9, r"\[torch\] work_angle: expected the work angle: an angle in rad"),
-    ('[torch]\nwork_angle = [[0.0, 0.1], [0.0, 0.2]]\n', 9, r"\[torch\] work_angle: angle law: the arc lengths must "
+    ('[torch]\nwork_angle = "steep"\n', 9, r"\[torch\]: work_angle: expected the work angle: an angle in rad"),
+    ('[torch]\nwork_angle = [[0.0, 0.1], [0.0, 0.2]]\n', 9, r"\[torch\]: work_angle: angle law: the arc lengths must "
                                                           r"increase"),
-    ('[torch]\nnormals = [[0, 0, 1]]\n', 9, r"\[torch\] normals: normals go with a spline"),
-    ('[torch]\nfree_rotation = 1\n', 9, r"\[torch\] free_rotation: expected true or false"),
-    ('[torch]\nnormal = [0, 0, 0]\n', 9, r"\[torch\] normal: surface normal: expected 3 finite numbers, not all zero"),
-    ('[tool]\nx_axis = [1, 0, 0]\n[torch]\nwork_angle = 0.1\n', 9, r"\[tool\] x_axis: a \[torch\] sets the "
+    ('[torch]\nnormals = [[0, 0, 1]]\n', 9, r"\[torch\]: normals: normals go with a spline"),
+    ('[torch]\nfree_rotation = 1\n', 9, r"\[torch\]: free_rotation: expected true or false"),
+    ('[torch]\nnormal = [0, 0, 0]\n', 9, r"\[torch\]: normal: surface normal: expected 3 finite numbers, not all zero"),
+    ('[tool]\nx_axis = [1, 0, 0]\n[torch]\nwork_angle = 0.1\n', 9, r"\[tool\]: x_axis: a \[torch\] sets the "
                                                                   r"orientation"),
 ]
 

@@ -107,23 +107,24 @@ GOOD_LINE = '[seam]\ntype = "line"\nstart = [0.0, 0.1, 1.0]\nend = [0.1, 0.1, 1.
 GOOD_TIME = '[time]\nspeed = 0.01\nramp_time = 0.5\n'
 
 BAD_FILES = [
-    ('[seam]\ntype = "line"\ncentre = [0, 0, 0]\n' + GOOD_TIME, 3, r"\[seam\] centre: unknown key; expected one of"),
+    ('[seam]\ntype = "line"\ncentre = [0, 0, 0]\n' + GOOD_TIME, 3, r"\[seam\]: centre: unknown key; expected one of"),
     ('title = "x"\n[seam]\ntype = "line"\nstart = [0, 1]\nend = [1, 1, 1]\n' + GOOD_TIME, 4,
-     r"\[seam\] start: expected 3 numbers \[x, y, z\] in m, T0, got \[0, 1\]"),
+     r"\[seam\]: start: expected 3 numbers \[x, y, z\] in m, T0, got \[0, 1\]"),
     (GOOD_LINE, None, r"missing table \[time\]"),
-    (GOOD_LINE + '[time\nspeed = 1\n', 5, r"not valid TOML"),
+    (GOOD_LINE + '[time\nspeed = 1\n', 5, r"invalid TOML"),
     ('[seam]\ntype = "chain"\n[[seam.segment]]\ntype = "line"\nstart = [0, 0, 1]\nend = [0.1, 0, 1]\n'
      '[[seam.segment]]\ntype = "circle"\n' + GOOD_TIME, 8,
-     r"\[seam\.segment\[2\]\] type: expected one of line, arc, ellipse, polyline, spline, got 'circle'"),
+     r"\[seam\.segment\[2\]\]: type: expected one of line, arc, ellipse, polyline, spline, got 'circle'"),
     (GOOD_LINE + GOOD_TIME + '[weave]\npattern = "trapezoidal"\nwidth = 0.004\nfrequency = 1.0\n', 8,
      r"\[weave\]: dwell: a trapezoidal weave dwells at its edges; expected dwell > 0"),
-    (GOOD_LINE + '[time]\nlaw = "paper"\nperiod = 32.0\n', 6, r"\[time\] law: the paper's law \(eq\. 8\) drives"),
-    (GOOD_LINE + '[time]\nspeed = -0.01\n', 6, r"\[time\] speed: expected the travel speed, m/s: a finite number > 0"),
+    (GOOD_LINE + '[time]\nlaw = "paper"\nperiod = 32.0\n', 6, r"\[time\]: law: the paper's law \(eq\. 8\) drives"),
+    (GOOD_LINE + '[time]\nspeed = -0.01\n', 6, r"\[time\]: speed: expected the travel speed, m/s: a finite number > 0"),
     (GOOD_LINE + GOOD_TIME + '[weave]\npattern = "sine"\nwidth = 0.004\nfrequency = 1.0\ncycle = 0.01\n', 8,
      r"\[weave\]: expected exactly one of 'frequency'"),
-    (GOOD_LINE + GOOD_TIME + '[tool]\nx_axis = [0, 0, 1]\n', 9, r"\[tool\] x_axis: expected a direction perpendicular"),
+    (GOOD_LINE + GOOD_TIME + '[tool]\nx_axis = [0, 0, 1]\n', 9,
+     r"\[tool\]: x_axis: expected a direction perpendicular"),
     ('[seam]\ntype = "polyline"\npoints = [\n  [0, 0, 1],\n  [0.1, 0, 1]\n]\nradius = "big"\n' + GOOD_TIME, 7,
-     r"\[seam\] radius: expected the corner radius, m, got 'big'"),
+     r"\[seam\]: radius: expected the corner radius, m, got 'big'"),
 ]
 
 
@@ -211,3 +212,16 @@ def test_the_ur5_from_its_urdf_welds_as_the_arm_built_by_hand(tmp_path, monkeypa
     t, q, dq, ddq = joints[:, 0], joints[:, 1:7], joints[:, 7:13], joints[:, 13:19]
     expected = pinocchio_forces(pin.buildModelFromUrdf(str(urdf)), Motion(t, q, dq, ddq))
     assert_rel_close(runs["urdf"][2][:, 1:7], expected, RTOL_METHODS, "UR5 weld forces vs Pinocchio")
+
+
+def test_parquet_tables_hold_the_csv_values(tmp_path):
+    from serialdyn.io.tables import read_table
+
+    base = ["weld", "ttr", "--seam", str(EXAMPLES / "paper.toml"), "--no-figures"]
+    assert main([*base, "--out", str(tmp_path / "csv")]) == 0
+    assert main([*base, "--out", str(tmp_path / "pq"), "--format", "parquet"]) == 0
+    for name in ("joints", "path", "forces", "diagnostics"):
+        header, data = table(tmp_path / "csv" / f"{name}.csv")
+        got = read_table(tmp_path / "pq" / f"{name}.parquet")
+        assert list(got) == header, name
+        np.testing.assert_array_equal(np.column_stack(list(got.values())), data, err_msg=name)

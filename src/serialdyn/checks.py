@@ -22,7 +22,7 @@ from serialdyn.dynamics.forward import bias_forces, mass_matrix
 from serialdyn.io.output import write_folder
 from serialdyn.model import JointType, Robot
 from serialdyn.motion import Motion
-from serialdyn.oracles import ORACLES, NotApplicable
+from serialdyn.oracles import INSTALL_ORACLES, ORACLES, NotApplicable
 
 CHECK_RTOL = 1e-10
 """Largest relative disagreement accepted: ``max |a - b|`` over samples and joints, divided by the
@@ -142,7 +142,7 @@ def evaluate(robot: Robot, motion: Motion) -> tuple[list[Comparison], list[str]]
             masses[method.value], biases[method.value] = model.terms(motion.q, motion.dq)
     for oracle in ORACLES:
         if not oracle.installed:
-            skipped.append(f"{oracle.name}: not installed (Python module {oracle.module!r})")
+            skipped.append(f"{oracle.name}: not installed (Python module {oracle.module!r}; {INSTALL_ORACLES})")
             continue
         try:
             engine = oracle.build(robot)
@@ -202,6 +202,11 @@ class CheckReport:
             seen.setdefault(c.second)
         return tuple(seen)
 
+    @property
+    def oracles(self) -> tuple[str, ...]:
+        """The independent engines that were evaluated (``pinocchio``, ``mujoco``)."""
+        return tuple(o.name for o in ORACLES if o.name in self.sources)
+
     def __repr__(self) -> str:
         worst = max((c.rel_err for c in self.comparisons), default=0.0)
         verdict = "ok" if self.ok else f"FAIL ({len(self.failed)} pairs)"
@@ -219,7 +224,9 @@ class CheckReport:
                  f"{self.samples} random states, seed {self.seed}",
                  f"tolerance: relative disagreement <= {CHECK_RTOL:g} "
                  "(largest |a - b| over samples and entries / largest |a| or |b|)",
-                 "Q: actuator forces, M: mass matrix, h: Coriolis, centrifugal and gravity forces", ""]
+                 "Q: actuator forces, M: mass matrix, h: Coriolis, centrifugal and gravity forces",
+                 f"oracles run: {', '.join(self.oracles) or 'none'}"
+                 + ("" if all(o.installed for o in ORACLES) else f" (to run the others: {INSTALL_ORACLES})"), ""]
         width = max((len(c.first) for c in self.comparisons), default=0)
         width2 = max((len(c.second) for c in self.comparisons), default=0)
         lines.append(f"{'':3}{'first':<{width}}  {'second':<{width2}}  {'max abs':>10}  {'max rel':>10}")

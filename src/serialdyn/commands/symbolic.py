@@ -20,7 +20,7 @@ def run(args: argparse.Namespace) -> int:
 
     symbols = _symbol_list(args.symbols)
     digits = args.digits if args.digits > 0 else None
-    robot = "ttr" if args.robot == "ttr" else robot_from_args(args)
+    robot = robot_from_args(args)
     try:
         result = symbolic(robot, symbols, digits)
     except SymbolError as exc:

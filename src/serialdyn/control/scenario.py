@@ -21,7 +21,7 @@ import numpy as np
 from serialdyn.control.controllers import Controller, ControllerKind, SeamCorrection
 from serialdyn.control.plant import Actuators, Friction, Mismatch
 from serialdyn.control.sensors import Encoders, SeamSensor
-from serialdyn.io._toml import Source, Table, choice, number, vec3
+from serialdyn.io._toml import Document, Table, choice, number, parse_toml, vec3
 from serialdyn.io.errors import DescriptionError
 
 
@@ -203,7 +203,7 @@ def _build(table: Table, make, key: str | None = None):
         raise table.error_at(key, str(exc)) from None
 
 
-def parse_scenario(source: Source, base: Scenario = DEFAULT) -> Scenario:
+def parse_scenario(source: Document, base: Scenario = DEFAULT) -> Scenario:
     """A scenario from a parsed TOML file; absent tables and keys keep ``base``'s values."""
     data = source.data
     top = Table(source, data, (), None)
@@ -304,4 +304,4 @@ def load_scenario(path: str | Path, base: Scenario = DEFAULT) -> Scenario:
         raise DescriptionError("no such file", file=path) from None
     except (OSError, UnicodeDecodeError) as exc:
         raise DescriptionError(f"cannot read the file ({exc})", file=path) from None
-    return parse_scenario(Source(path, text), base)
+    return parse_scenario(parse_toml(text, path), base)

@@ -10,15 +10,17 @@ import numpy as np
 from serialdyn.diagnostics import Continuity, LimitReport, Manipulability
 from serialdyn.dynamics import JointForces
 from serialdyn.figures.formats import DEFAULT_FORMATS
-from serialdyn.ik import IKSolution, ttr_geometry
+from serialdyn.ik import IKSolution
 from serialdyn.io.motion_csv import force_header, joint_header
-from serialdyn.io.output import csv_bytes, write_folder
+from serialdyn.io.output import write_folder
+from serialdyn.io.tables import table_bytes
 from serialdyn.kinematics import PointKinematics
 from serialdyn.model import Robot, joint_units
 from serialdyn.motion.core import Motion
 from serialdyn.motion.seamfile import WeldSpec
 from serialdyn.motion.timelaws import Ramp, TravelLaw
 from serialdyn.motion.weaving import WeldPath
+from serialdyn.robots import capabilities
 from serialdyn.sizing import ActuatorSizing
 from serialdyn.weld.process import WeldProcess
 from serialdyn.weld.spin import SpinChoice
@@ -120,9 +122,11 @@ class WeldResult:
 
     # -- files ---------------------------------------------------------------------------------------
 
-    def tables(self) -> dict[str, bytes]:
-        """The CSV tables, ``{file name: bytes}``: ``joints.csv``, ``path.csv``, ``forces.csv`` and
-        ``diagnostics.csv``, one row per sample, units in the headers (``docs/formats.md``)."""
+    def tables(self, table_format: str = "csv") -> dict[str, bytes]:
+        """The tables, ``{file name: bytes}``: ``joints.csv``, ``path.csv``, ``forces.csv`` and
+        ``diagnostics.csv``, one row per sample, units in the headers (``docs/formats.md``); with
+        ``table_format`` ``"parquet"`` or ``"npz"``, the same columns in that format
+        (:mod:`serialdyn.io.tables`)."""
         m, robot = self.motion, self.robot
         p = self.path
         pt, tp = self.ik.point.name, robot.tip_point.name
@@ -140,31 +144,33 @@ class WeldResult:
         diag_cols = ["t [s]", "task_manipulability", "task_sigma_ratio", "tip_manipulability", "tip_sigma_ratio"]
         diag = np.column_stack([m.t, self.task.value, self.task.singular.ratio, self.tip_jacobian.value,
                                 self.tip_jacobian.singular.ratio])
-        out = {
-            "joints.csv": csv_bytes(["t [s]", *joint_header(robot)], np.column_stack([m.t, m.q, m.dq, m.ddq])),
-            "path.csv": csv_bytes(path_cols, path_data),
-            "forces.csv": csv_bytes(force_cols, np.column_stack([m.t, self.forces.Q, power, power.sum(axis=1)])),
-            "diagnostics.csv": csv_bytes(diag_cols, diag),
+        tables = {
+            "joints": (["t [s]", *joint_header(robot)], np.column_stack([m.t, m.q, m.dq, m.ddq])),
+            "path": (path_cols, path_data),
+            "forces": (force_cols, np.column_stack([m.t, self.forces.Q, power, power.sum(axis=1)])),
+            "diagnostics": (diag_cols, diag),
         }
         if self.process is not None:
-            out["process.csv"] = csv_bytes(*self.process.metrics.table())
-            out["deposit_map.csv"] = csv_bytes(*self.process.deposit.table())
-        return out
+            tables["process"] = self.process.metrics.table()
+            tables["deposit_map"] = self.process.deposit.table()
+        return {f"{name}.{table_format}": table_bytes(cols, list(np.asarray(data, dtype=float).T), table_format)
+                for name, (cols, data) in tables.items()}
 
-    def files(self, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS) -> dict[str, bytes]:
-        """Every output file in memory: the tables, ``summary.md`` and (with ``figures``) the figures in
-        ``formats`` (:data:`serialdyn.figures.FORMATS`)."""
-        out = {**self.tables(), "summary.md": self.summary_markdown().encode()}
+    def files(self, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS,
+              table_format: str = "csv") -> dict[str, bytes]:
+        """Every output file in memory: the tables (in ``table_format``), ``summary.md`` and (with
+        ``figures``) the figures in ``formats`` (:data:`serialdyn.figures.FORMATS`)."""
+        out = {**self.tables(table_format), "summary.md": self.summary_markdown().encode()}
         if figures:
             from serialdyn.figures import render, weld_figures
 
             out.update(render(weld_figures(self), formats))
         return out
 
-    def write(self, out_dir: str | Path, figures: bool = True,
-              formats: tuple[str, ...] = DEFAULT_FORMATS) -> list[Path]:
+    def write(self, out_dir: str | Path, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS,
+              table_format: str = "csv") -> list[Path]:
         """Write :meth:`files` into the folder ``out_dir`` all at once; returns the paths written."""
-        return write_folder(Path(out_dir), self.files(figures, formats))
+        return write_folder(Path(out_dir), self.files(figures, formats, table_format))
 
     # -- figures -------------------------------------------------------------------------------------
 
@@ -288,10 +294,10 @@ class WeldResult:
                 sing += "; near-singular minima between samples at " + ", ".join(f"t = {_g(x)} s" for x in near)
             lines.append(f"- {label}: smallest manipulability {_g(v_w)} at t = {_g(t_w)} s, smallest "
                          f"sigma_min / sigma_max {_g(float(man.singular.ratio.min()))}{sing}.")
-        if ttr_geometry(robot) is not None and self.tip_jacobian.singular.singular.any():
-            lines.append("- For the TTR robot det J = -l3 sin phi32 (erratum 4 of the paper): the tip's Jacobian is "
-                         "singular wherever the arm hangs vertically (phi32 = 0), as the paper's weave does at the "
-                         "start of every cycle; the closed-form IK follows O3 and is not affected.")
+        offer = capabilities(robot)
+        note = offer.notes.get("tip_singularity") if offer else None
+        if note and self.tip_jacobian.singular.singular.any():
+            lines.append(f"- {note}")
         lines += ["", "## Files", "",
                   "- `joints.csv`: t, joint values, rates, accelerations (units in the header)",
                   f"- `path.csv`: arc length and its rates, the seam point, the target, the tracked point "
