@@ -31,6 +31,7 @@ WITH_EXAMPLES = (
     "serialdyn.closed_form",
     "serialdyn.kinematics",
     "serialdyn.diagnostics",
+    "serialdyn.oracles",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

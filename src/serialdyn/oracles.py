@@ -33,6 +33,13 @@ class Oracle:
     build : callable
         ``build(robot)`` returns an object with ``inverse_dynamics(q, dq, ddq)`` (N, n),
         ``mass_matrix(q)`` (N, n, n) and ``bias_forces(q, dq)`` (N, n), all arrays with time first.
+
+    Examples
+    --------
+    >>> [oracle.name for oracle in ORACLES]
+    ['pinocchio', 'mujoco']
+    >>> ORACLES[0].module
+    'pinocchio'
     """
 
     name: str
@@ -45,7 +52,18 @@ class Oracle:
 
 
 class PinocchioModel:
-    """A Pinocchio model of a robot: ``rnea``, ``crba`` and ``nonLinearEffects`` per sample."""
+    """A Pinocchio model of a robot: ``rnea``, ``crba`` and ``nonLinearEffects`` per sample.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.dynamics import virtual_powers
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> robot, motion = ttr_robot(), ttr_motion(samples=5)
+    >>> model = PinocchioModel(robot)
+    >>> np.allclose(model.inverse_dynamics(motion.q, motion.dq, motion.ddq), virtual_powers(robot, motion).Q)
+    True
+    """
 
     def __init__(self, robot: Robot):
         import pinocchio as pin
@@ -83,7 +101,21 @@ class PinocchioModel:
 
 
 class NotApplicable(ValueError):
-    """The engine cannot represent this robot exactly; the message says why."""
+    """The engine cannot represent this robot exactly; the message says why.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot = ttr_robot()
+    >>> bar = dataclasses.replace(robot.bodies[0], mass=0.0)
+    >>> massless = dataclasses.replace(robot, bodies=(bar, *robot.bodies[1:]))
+    >>> try:
+    ...     mjcf(massless)
+    ... except NotApplicable as exc:
+    ...     print(exc)
+    MuJoCo needs a mass above 1e-15 kg for every moving body; body 'bar' has 0.0 kg
+    """
 
 
 MUJOCO_MINVAL = 1e-15
@@ -165,6 +197,12 @@ def mjcf(robot: Robot) -> str:
 
     Raises :class:`NotApplicable` for a body MuJoCo cannot hold (no mass, or a rotating body with
     a singular inertia).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> mjcf(ttr_robot()).splitlines()[0]
+    '<mujoco model="ttr">'
     """
     inertias = _mujoco_inertia(robot)
     lines = [
@@ -194,7 +232,18 @@ def mjcf(robot: Robot) -> str:
 
 
 class MujocoModel:
-    """A MuJoCo model of a robot: ``mj_inverse`` per sample (``qfrc_inverse``, ``qM``, ``qfrc_bias``)."""
+    """A MuJoCo model of a robot: ``mj_inverse`` per sample (``qfrc_inverse``, ``qM``, ``qfrc_bias``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.dynamics import virtual_powers
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> robot, motion = ttr_robot(), ttr_motion(samples=5)
+    >>> model = MujocoModel(robot)
+    >>> np.allclose(model.inverse_dynamics(motion.q, motion.dq, motion.ddq), virtual_powers(robot, motion).Q)
+    True
+    """
 
     def __init__(self, robot: Robot):
         import mujoco
@@ -251,5 +300,11 @@ INSTALL_ORACLES = "pip install 'serialdyn[oracles]'"
 
 
 def available_oracles() -> tuple[Oracle, ...]:
-    """The oracles whose Python module is installed."""
+    """The oracles whose Python module is installed.
+
+    Examples
+    --------
+    >>> all(oracle.installed for oracle in available_oracles())
+    True
+    """
     return tuple(o for o in ORACLES if o.installed)
