@@ -32,6 +32,7 @@ WITH_EXAMPLES = (
     "serialdyn.kinematics",
     "serialdyn.diagnostics",
     "serialdyn.oracles",
+    "serialdyn.figures.reduce",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

@@ -29,6 +29,17 @@ def envelope(x: np.ndarray, y: np.ndarray, columns: int) -> tuple[np.ndarray, np
         The first and last sample, and in each column the samples where ``y`` is smallest and
         largest, in time order; ``K <= 2 columns + 2``. The series itself when it is short enough
         (``N <= 2 columns + 2``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.linspace(0.0, 1.0, 10001)
+    >>> y = np.sin(2 * np.pi * x)
+    >>> xs, ys = envelope(x, y, 100)
+    >>> len(xs) < len(x), bool(ys.max() == y.max()), bool(ys.min() == y.min())
+    (True, True, True)
+
+    The drawn line keeps every extreme with a fiftieth of the samples.
     """
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
@@ -57,7 +68,16 @@ def _first_where(mask: np.ndarray, seg: np.ndarray) -> np.ndarray:
 
 def decimate_path(points: np.ndarray, limit: int = 8000) -> np.ndarray:
     """At most about ``limit`` of the points of a path (N, 3), evenly in sample order, ends kept:
-    enough for a 3D view or a plan of a seam, where a pixel holds many samples."""
+    enough for a 3D view or a plan of a seam, where a pixel holds many samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> points = np.random.default_rng(0).random((20000, 3))
+    >>> kept = decimate_path(points, 1000)
+    >>> kept.shape, bool((kept[[0, -1]] == points[[0, -1]]).all())
+    ((1000, 3), True)
+    """
     n = len(points)
     if n <= limit:
         return points
