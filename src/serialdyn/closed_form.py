@@ -30,6 +30,12 @@ class SymbolicResult:
         The robot's name.
     markdown, latex, python : str
         The documents (see :data:`FORMATS`).
+
+    Examples
+    --------
+    >>> result = symbolic("ttr")
+    >>> result.robot, result.python.splitlines()[0]
+    ('ttr', '# TTR robot: actuator forces, eq. (20)-(21)')
     """
 
     robot: str
@@ -108,14 +114,28 @@ def symbolic(robot: Robot | str, symbols: list[str] | None = None,
 
 def robot_document(robot: Robot, fmt: str = "markdown", symbols: list[str] | None = None,
                    digits: int | None = DEFAULT_DIGITS) -> str:
-    """Closed forms of the actuator forces of any chain, in one format (see :func:`robot_documents`)."""
+    """Closed forms of the actuator forces of any chain, in one format (see :func:`robot_documents`).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot_document(ttr_robot(), "latex").splitlines()[0]
+    '% ttr: actuator forces, eq. (20)-(21)'
+    """
     return robot_documents(robot, symbols, digits, (fmt,))[fmt]
 
 
 def robot_documents(robot: Robot, symbols: list[str] | None = None, digits: int | None = DEFAULT_DIGITS,
                     formats=FORMATS) -> dict[str, str]:
     """Closed forms of the actuator forces of any chain (simplified where small enough; otherwise
-    as common subexpressions), derived once and written in each of ``formats``."""
+    as common subexpressions), derived once and written in each of ``formats``.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> sorted(robot_documents(ttr_robot(), formats=("latex",)))
+    ['latex']
+    """
     from serialdyn import symbolic as S
 
     model = S.symbolic_model(robot, symbols if symbols is not None else "none")

@@ -76,7 +76,14 @@ keeps 481 for 6)."""
 
 def recursion_tier(robot: Robot) -> Method:
     """The faster of the two recursions for ``robot`` where numba is installed (compiled, or
-    recorded for robots as sparse as :data:`AUTO_SPARSE_OPERATIONS` says), else the recorded one."""
+    recorded for robots as sparse as :data:`AUTO_SPARSE_OPERATIONS` says), else the recorded one.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> recursion_tier(ttr_robot()) in (Method.VIRTUAL_POWERS, Method.COMPILED)
+    True
+    """
     if not compiled_available():
         return Method.VIRTUAL_POWERS
     from serialdyn.dynamics.virtual_powers import recorded_operations
@@ -88,7 +95,17 @@ def recursion_tier(robot: Robot) -> Method:
 def auto_method(robot: Robot, samples: int) -> Method:
     """The fastest inverse-dynamics tier available for ``robot`` without waiting for code
     generation: the generated kernel's numba variant where it is already cached (and the motion
-    has at least :data:`AUTO_GENERATED_SAMPLES` samples), else :func:`recursion_tier`."""
+    has at least :data:`AUTO_GENERATED_SAMPLES` samples), else :func:`recursion_tier`.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> method = auto_method(ttr_robot(), 801)
+    >>> isinstance(method, Method), method is not Method.LAGRANGE
+    (True, True)
+
+    Which tier it picks depends on numba and on the kernels already cached on this machine.
+    """
     if compiled_available() and samples >= AUTO_GENERATED_SAMPLES:
         from serialdyn.codegen import cached_inverse_dynamics_kernel
 

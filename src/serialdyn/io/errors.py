@@ -41,7 +41,20 @@ class InputError(ValueError):
 
 
 class DescriptionError(InputError):
-    """A robot description or data file that cannot be used (see :class:`InputError`)."""
+    """A robot description or data file that cannot be used (see :class:`InputError`).
+
+    Examples
+    --------
+    >>> err = DescriptionError("expected a number, got 'heavy'", file="arm.toml", line=3, element="body 2 ('arm')")
+    >>> print(err)
+    arm.toml:3: body 2 ('arm'): expected a number, got 'heavy'
+    >>> from serialdyn.io import load_robot
+    >>> try:
+    ...     load_robot("examples/seams/paper.toml")
+    ... except DescriptionError as exc:
+    ...     print(exc.file, exc.line)
+    examples/seams/paper.toml 9
+    """
 
 
 class DescriptionWarning(UserWarning):
