@@ -20,7 +20,7 @@ from serialdyn.cli import main
 from serialdyn.dynamics import JointForces
 from serialdyn.figures import figure_bytes, render, ttr_figures, weld_figures
 from serialdyn.figures.check import drawn_texts, legends_over_data, overlapping_texts
-from serialdyn.figures.core import columns
+from serialdyn.figures.core import PNG_DPI, columns
 from serialdyn.figures.reduce import envelope
 from serialdyn.motion.seamfile import load_weld
 from serialdyn.robots import BUILTIN
@@ -108,12 +108,15 @@ def test_files_stay_under_2_mb_at_five_million_samples():
 
 
 def every_line_is_reduced(fig):
-    """No 2-D line of the figure holds more points than its axes have pixel columns allow."""
+    """No 2-D line of the figure holds more points than two per pixel column of the figure's width
+    (the envelope is taken over the axes' width before the layout narrows it): bounded whatever N."""
+    width = fig.get_figwidth() * PNG_DPI
     for ax in fig.axes:
         if ax.name == "3d":
             continue
+        assert columns(ax) <= width
         for line in ax.get_lines():
-            assert len(line.get_xdata()) <= 2 * columns(ax) + 2, (ax.get_ylabel(), line.get_label())
+            assert len(line.get_xdata()) <= 2 * width + 2, (ax.get_ylabel(), line.get_label())
 
 
 @pytest.mark.parametrize("case", [
@@ -251,3 +254,18 @@ def test_joint_forces_plot_names_the_actuators():
     assert [ax.get_ylabel() for ax in fig.axes] == ["f10 [N]", "f21 [N]", "m32 [N m]"]
     assert overlapping_texts(fig) == []
     assert set(ttr_case().plot()) == {"forces", "f10", "f21", "m32"}
+
+
+def test_track_figures_state_the_case_and_do_not_overlap():
+    from serialdyn.control import track
+    from serialdyn.figures import track_figures
+
+    run = track("ttr", EXAMPLES / "paper.toml")
+    figs = {name: job() for name, job in track_figures(run).items()}
+    assert set(figs) == {"deviation", "forces", "path"}
+    for name, fig in figs.items():
+        assert "robot ttr" in " ".join(fig.get_suptitle().split())
+        assert overlapping_texts(fig) == [], name
+        assert legends_over_data(fig) == [], name
+        every_line_is_reduced(fig)
+    assert [" ".join(ax.get_ylabel().split()) for ax in figs["forces"].axes] == ["f10 [N]", "f21 [N]", "m32 [N m]"]

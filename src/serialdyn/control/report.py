@@ -1,9 +1,8 @@
-"""What a tracked weld writes: the CSV table, the Markdown summary and the figures (matplotlib,
-imported inside the figure functions only)."""
+"""What a tracked weld writes: the CSV table, the Markdown summary and the figures (drawn by
+:mod:`serialdyn.figures.track`, matplotlib imported only then)."""
 
 from __future__ import annotations
 
-import io
 import math
 
 import numpy as np
@@ -11,8 +10,6 @@ import numpy as np
 from serialdyn.control.track import SETTLING_BAND, TrackResult
 from serialdyn.io.output import csv_bytes
 from serialdyn.model import joint_units
-
-PNG_DPI = 150
 
 
 def _units(result: TrackResult) -> tuple[tuple[str, ...], tuple[str, ...]]:
@@ -124,109 +121,19 @@ def summary_markdown(r: TrackResult) -> str:
     return "\n".join(lines)
 
 
-def deviation_figure(r: TrackResult):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(9, 6.5))
-    axes = fig.subplots(2, 1)
-    t = r.t
-    sc = r.scenario
-    for ax in axes:
-        ax.plot(t, r.deviation[:, 0] * 1e3, color="C0", lw=1.2, label="along the seam normal")
-        ax.plot(t, r.deviation[:, 1] * 1e3, color="C1", lw=1.0, label="along the binormal")
-        for k, ts in enumerate(r.shift_times):
-            ax.axvline(ts, color="0.4", ls=":", lw=1.0, label="seam shift" if k == 0 else None)
-        ax.axhline(0.0, color="0.7", lw=0.6)
-        ax.set_xlabel("t [s]")
-        ax.set_ylabel("deviation [mm]")
-        ax.grid(alpha=0.3)
-    design = r.designed_deviation
-    if design is not None:
-        for ax in axes:
-            ax.plot(t, design[:, 0] * 1e3, color="k", ls="--", lw=0.9,
-                    label=f"design (tau_c = {sc.correction.time_constant:g} s, sensor lag and filter)")
-        if r.shift_times:
-            t0 = r.shift_times[0]
-            span = 8 * sc.correction.time_constant + sc.seam_sensor.latency
-            axes[1].set_xlim(t0 - 0.1 * span, t0 + span)
-            axes[1].set_title("around the first shift", fontsize=10)
-    axes[0].set_title(f"tool offset from the real seam ({r.robot.name}, {sc.controller.kind.value} at "
-                      f"{sc.controller.rate:g} Hz)", fontsize=10)
-    axes[0].legend(fontsize=8, loc="best")
-    fig.subplots_adjust(hspace=0.45, left=0.1, right=0.97, top=0.94, bottom=0.08)
-    return fig
-
-
-def forces_figure(r: TrackResult):
-    from matplotlib.figure import Figure
-
-    n = r.robot.n
-    _, fu = _units(r)
-    fig = Figure(figsize=(9, 2.3 * n + 0.6))
-    axes = np.atleast_1d(fig.subplots(n, 1, sharex=True))
-    for j, ax in enumerate(axes):
-        ax.plot(r.t, r.command[:, j], color="C0", lw=1.0, label="commanded")
-        ax.plot(r.t, r.ideal[:, j], color="C3", lw=1.0, ls="--", label="ideal (model inverse dynamics)")
-        if r.saturated[:, j].any():
-            ax.fill_between(r.t, 0, 1, where=r.saturated[:, j], color="C1", alpha=0.25,
-                            transform=ax.get_xaxis_transform(), label="saturated")
-        for ts in r.shift_times:
-            ax.axvline(ts, color="0.4", ls=":", lw=1.0)
-        ax.set_ylabel(f"{r.robot.actuator_names[j]} [{fu[j]}]")
-        ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=8, loc="best")
-    axes[0].set_title("actuator forces: commanded against ideal", fontsize=10)
-    axes[-1].set_xlabel("t [s]")
-    fig.subplots_adjust(hspace=0.25, left=0.12, right=0.97, top=0.95, bottom=0.07)
-    return fig
-
-
-def path_figure(r: TrackResult):
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(9, 7))
-    ax1, ax2 = fig.subplots(2, 1, gridspec_kw={"height_ratios": [1.4, 1]})
-    prog, real, tool = r.seam_programmed, r.seam_real, r.tool
-    # The two axes of T0 along which the seam spreads most.
-    spread = np.ptp(np.vstack([prog, real, tool]), axis=0)
-    i1, i2 = sorted(np.argsort(spread)[-2:])
-    for pts, style, label in ((prog, dict(color="0.5", ls="--"), "programmed seam"),
-                              (real, dict(color="C2"), "real seam"), (tool, dict(color="C0", lw=0.9),
-                                                                       f"tool ({r.point})")):
-        ax1.plot(pts[:, i1] * 1e3, pts[:, i2] * 1e3, label=label, **style)
-    ax1.set_aspect("equal", adjustable="datalim")
-    ax1.set_xlabel(f"{'xyz'[i1]}0 [mm]")
-    ax1.set_ylabel(f"{'xyz'[i2]}0 [mm]")
-    ax1.legend(fontsize=8)
-    ax1.grid(alpha=0.3)
-    ax1.set_title("tool path against the real and the programmed seam", fontsize=10)
-    # The same as sideways offsets from the programmed seam along its normal, magnified.
-    n = r.seam_normal
-    ax2.plot(r.t, np.zeros_like(r.t), color="0.5", ls="--", label="programmed seam")
-    ax2.plot(r.t, np.einsum("ij,ij->i", real - prog, n) * 1e3, color="C2", label="real seam")
-    ax2.plot(r.t, np.einsum("ij,ij->i", tool - prog, n) * 1e3, color="C0", lw=0.9, label=f"tool ({r.point})")
-    ax2.set_xlabel("t [s]")
-    ax2.set_ylabel("along the seam normal [mm]")
-    ax2.grid(alpha=0.3)
-    ax2.legend(fontsize=8)
-    fig.subplots_adjust(hspace=0.35, left=0.1, right=0.97, top=0.95, bottom=0.07)
-    return fig
-
-
 def figures(r: TrackResult) -> dict:
-    """``{"deviation": Figure, "forces": Figure, "path": Figure}``."""
-    return {"deviation": deviation_figure(r), "forces": forces_figure(r), "path": path_figure(r)}
+    """``{"deviation": Figure, "forces": Figure, "path": Figure}`` (:mod:`serialdyn.figures.track`)."""
+    from serialdyn.figures.track import track_figures
 
-
-def _png(fig) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=PNG_DPI)
-    return buf.getvalue()
+    return {name: build() for name, build in track_figures(r).items()}
 
 
 def files(r: TrackResult, with_figures: bool = True) -> dict[str, bytes]:
     cols, data = table(r)
     out = {"track.csv": csv_bytes(cols, data), "summary.md": summary_markdown(r).encode()}
     if with_figures:
-        out.update({f"{name}.png": _png(fig) for name, fig in figures(r).items()})
+        from serialdyn.figures import render
+        from serialdyn.figures.track import track_figures
+
+        out.update(render(track_figures(r), ("png",)))
     return out

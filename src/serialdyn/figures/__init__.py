@@ -25,6 +25,7 @@ _LAZY = {
     "envelope": "serialdyn.figures.reduce",
     "ttr_figures": "serialdyn.figures.ttr",
     "weld_figures": "serialdyn.figures.weld",
+    "track_figures": "serialdyn.figures.track",
     "overlapping_texts": "serialdyn.figures.check",
     "legends_over_data": "serialdyn.figures.check",
 }

@@ -266,7 +266,7 @@ class SweepResult:
         import pyarrow.csv as pacsv
         import pyarrow.parquet as pq
 
-        from serialdyn.plots import figure_bytes
+        from serialdyn.figures import figure_bytes
 
         buf = io.BytesIO()
         pq.write_table(self.table, buf)
