@@ -1,5 +1,5 @@
-"""What a tracked weld writes: the CSV table, the Markdown summary and the figures (drawn by
-:mod:`serialdyn.figures.track`, matplotlib imported only then)."""
+"""What a tracked weld writes: the CSV table, the Markdown summary and the figures
+(:mod:`serialdyn.figures.track`, which imports matplotlib)."""
 
 from __future__ import annotations
 
@@ -115,25 +115,24 @@ def summary_markdown(r: TrackResult) -> str:
         lines.append("No joint left its stroke.")
     lines += ["", "## Files", "",
               "- `track.csv`: every tick (units in the header)",
-              "- `deviation.png`: the tool's offset from the real seam, the shifts marked, with the design",
-              "- `forces.png`: commanded against ideal (feed-forward) actuator forces",
-              "- `path.png`: the tool path against the real and the programmed seam", ""]
+              "- `deviation` (PNG, SVG): the tool's offset from the real seam, the shifts marked, with the design",
+              "- `forces`: commanded against ideal (feed-forward) actuator forces",
+              "- `path`: the tool path against the real and the programmed seam", ""]
     return "\n".join(lines)
 
 
 def figures(r: TrackResult) -> dict:
     """``{"deviation": Figure, "forces": Figure, "path": Figure}`` (:mod:`serialdyn.figures.track`)."""
-    from serialdyn.figures.track import track_figures
+    from serialdyn.figures import track_figures
 
-    return {name: build() for name, build in track_figures(r).items()}
+    return {name: job() for name, job in track_figures(r).items()}
 
 
-def files(r: TrackResult, with_figures: bool = True) -> dict[str, bytes]:
+def files(r: TrackResult, with_figures: bool = True, formats: tuple[str, ...] = ("png", "svg")) -> dict[str, bytes]:
     cols, data = table(r)
     out = {"track.csv": csv_bytes(cols, data), "summary.md": summary_markdown(r).encode()}
     if with_figures:
-        from serialdyn.figures import render
-        from serialdyn.figures.track import track_figures
+        from serialdyn.figures import render, track_figures
 
-        out.update(render(track_figures(r), ("png",)))
+        out.update(render(track_figures(r), formats))
     return out
