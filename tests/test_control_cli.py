@@ -10,6 +10,7 @@ import pytest
 from serialdyn.cli import main
 from serialdyn.control import DEFAULT, Integrator, load_scenario
 from serialdyn.io.errors import DescriptionError
+from serialdyn.io.output import MARKER
 
 ROOT = Path(__file__).parents[1]
 PAPER = ROOT / "examples" / "seams" / "paper.toml"
@@ -27,8 +28,8 @@ def test_track_the_papers_weld_writes_table_summary_and_figures(tmp_path, capsys
     assert main(["track", "ttr", "--seam", str(PAPER), "--out", str(out)]) == 0
     said = capsys.readouterr().out
     assert "settles in" in said and "wrote 8 files" in said
-    assert sorted(p.name for p in out.iterdir()) == ["deviation.png", "deviation.svg", "forces.png", "forces.svg",
-                                                     "path.png", "path.svg", "summary.md", "track.csv"]
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "deviation.png", "deviation.svg", "forces.png",
+                                                     "forces.svg", "path.png", "path.svg", "summary.md", "track.csv"]
     header, data = _table(out / "track.csv")
     for name in ("t [s]", "q_ref_lambda10 [m]", "q_meas_phi32 [rad]", "q_true_lambda21 [m]", "u_cmd_m32 [N m]",
                  "u_ideal_f10 [N]", "saturated_f10 [0/1]", "deviation_normal [mm]",
@@ -58,7 +59,7 @@ def test_options_and_scenario_file_choose_the_loop(tmp_path, capsys):
     assert "steps by 1 mm along its normal from t = 3 s" in summary
     assert "mass +20%" in summary
     assert "rk4, 3 steps per period" in summary
-    assert sorted(p.name for p in out.iterdir()) == ["summary.md", "track.csv"]
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "summary.md", "track.csv"]
     _, data = _table(out / "track.csv")
     assert data.shape[0] == 4001
 

@@ -136,3 +136,22 @@ def test_write_file_replaces_in_one_rename_and_refuses_foreign_files(tmp_path, m
     assert beside(path) == [], "the temporary files of the killed and the failed run are gone"
     with pytest.raises(OutputError, match="is a folder"):
         write_file(tmp_path, b"x")
+
+
+def test_a_streamed_sub_folder_is_taken_over_and_the_rest_replaced(tmp_path):
+    out = tmp_path / "out"
+    output.claim_folder(out)
+    (out / "variants").mkdir()
+    (out / "variants" / "part-0.parquet").write_bytes(b"rows")
+    (out / "old.csv").write_bytes(b"t,x\n")
+    write_folder(out, {"summary.md": b"new"}, keep=("variants",))
+    assert sorted(p.name for p in out.iterdir()) == [MARKER, "summary.md", "variants"]
+    assert (out / "variants" / "part-0.parquet").read_bytes() == b"rows"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_claiming_a_folder_serialdyn_did_not_write_is_refused(tmp_path):
+    (tmp_path / "mine.txt").write_text("keep")
+    with pytest.raises(OutputError, match="not written by serialdyn"):
+        output.claim_folder(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine.txt"]

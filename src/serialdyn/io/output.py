@@ -308,15 +308,45 @@ def _write(path: Path, content: bytes) -> None:
         os.fsync(fh.fileno())
 
 
-def write_folder(out_dir: Path, files: Mapping[str, bytes]) -> list[Path]:
+def claim_folder(out_dir: Path) -> None:
+    """Create ``out_dir`` with its marker, or check that an existing one is serialdyn's, before a
+    command streams files into it (a sweep's dataset) that a later :func:`write_folder` keeps."""
+    out_dir = Path(out_dir)
+    check_writable(out_dir)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+        if not (out_dir / MARKER).exists():
+            from serialdyn import __version__
+            _write(out_dir / MARKER, f"written by serialdyn {__version__}; the next run into this "
+                                     "folder replaces it whole\n".encode())
+    except OSError as exc:
+        raise OutputError(f"{out_dir}: cannot create the folder ({exc.strerror or exc})") from exc
+
+
+def _link_tree(source: Path, dest: Path) -> None:
+    """``dest`` holding the files of ``source`` as hard links (copies where links are refused), so that
+    the old folder keeps its own until the swap."""
+    dest.mkdir()
+    for entry in os.scandir(source):
+        if entry.is_dir(follow_symlinks=False):
+            _link_tree(Path(entry.path), dest / entry.name)
+        elif entry.is_file(follow_symlinks=False):
+            try:
+                os.link(entry.path, dest / entry.name)
+            except OSError:
+                shutil.copy2(entry.path, dest / entry.name)
+
+
+def write_folder(out_dir: Path, files: Mapping[str, bytes], keep: Sequence[str] = ()) -> list[Path]:
     """Replace the folder ``out_dir`` whole by one holding ``files`` (name -> content).
 
-    Returns the paths of the files written (the marker :data:`MARKER` is added and not listed).
-    Raises OutputError, leaving ``out_dir`` as it was, when it cannot be written or is a folder
-    serialdyn did not write.
+    ``keep`` names sub-folders of the old ``out_dir`` that the new one takes over as they are (a
+    sweep's streamed dataset). Returns the paths of the files written (the marker :data:`MARKER` is
+    added and not listed). Raises OutputError, leaving ``out_dir`` as it was, when it cannot be
+    written or is a folder serialdyn did not write.
     """
     out_dir = Path(out_dir)
-    for name in files:
+    for name in (*files, *keep):
         if not name or name == MARKER or Path(name).name != name or name in (".", ".."):
             raise ValueError(f"output file name {name!r}: expected a plain file name")
     check_writable(out_dir)
@@ -341,6 +371,9 @@ def write_folder(out_dir: Path, files: Mapping[str, bytes]) -> list[Path]:
                     _write(staging / name, content)
                     if i == 0:
                         _hook("staging")
+                for name in keep:
+                    if (target / name).is_dir() and name not in files:
+                        _link_tree(target / name, staging / name)
                 from serialdyn import __version__
                 _write(staging / MARKER, f"written by serialdyn {__version__}; the next run into this "
                                          "folder replaces it whole\n".encode())

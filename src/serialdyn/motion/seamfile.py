@@ -302,11 +302,12 @@ def load_weld(path, overrides: Mapping[str, Mapping] | None = None) -> WeldSpec:
 
 def seam_file(spec) -> Path:
     """The seam file that ``spec`` names: a path, else, for a bare name, the shipped seam of that name
-    (``paper`` or ``paper.toml``); :class:`SeamFileError` lists the shipped seams when neither exists."""
+    (``paper`` or ``paper.toml``); :class:`SeamFileError` lists the shipped seams when neither exists.
+    A folder of that name (an output folder ``--out paper``, say) does not hide the shipped seam."""
     from serialdyn import data
 
     path = Path(spec)
-    if path.exists() or path.parent != Path("."):
+    if path.is_file() or path.parent != Path("."):
         return path
     shipped = data.path("seams", str(spec))
     if shipped is not None:

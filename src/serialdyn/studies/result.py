@@ -282,7 +282,7 @@ class SweepResult:
         from serialdyn.io.output import write_folder
 
         files, best_files = self.files(weld_figures)
-        written = write_folder(Path(out), files)
+        written = write_folder(Path(out), files, keep=("variants",))
         if best_files:
             written += write_folder(Path(out) / "best", best_files)
         return written

@@ -33,6 +33,7 @@ from typing import Any
 
 import numpy as np
 
+from serialdyn.io.output import claim_folder
 from serialdyn.model import Robot
 from serialdyn.studies.dataset import Dataset, DatasetError, schema
 from serialdyn.studies.design import variant_values
@@ -184,6 +185,7 @@ def sweep(robot: Robot | str, seam: str | Path, study: Study | str | Path, clien
         elif dataset.exists():
             raise DatasetError(f"{dataset.folder} holds the variants of an earlier sweep: --resume completes "
                                "it; or choose another --out")
+        claim_folder(Path(out))
         dataset.start()
     done_ids = set(stored.tolist())
     todo = [(i, v) for i, v in enumerate(values) if i not in done_ids]
