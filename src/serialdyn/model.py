@@ -75,7 +75,8 @@ def _frozen_array(value, shape: tuple[int, ...], what: str, limit: float | None 
         raise ModelError(f"{what}: expected numbers of shape {shape}, got {value!r}") from exc
     if arr.shape != shape:
         raise ModelError(f"{what}: expected shape {shape}, got {arr.shape}")
-    if not np.all(np.isfinite(arr)):
+    # The array's own all(), not np.all(): a large URDF builds tens of thousands of points.
+    if not np.isfinite(arr).all():
         raise ModelError(f"{what}: expected finite numbers, got {arr.tolist()}")
     if limit is not None and arr.size and float(np.abs(arr).max()) > limit:
         raise ModelError(f"{what}: {arr.tolist()} is out of the valid range: each |value| <= {limit:g}{unit}")

@@ -64,6 +64,23 @@ def rpy_matrix(rpy) -> np.ndarray:
     return rot_z(*yaw) @ rot_y(*pitch) @ rot_x(*roll)
 
 
+def rpy_matrices(rpy: np.ndarray) -> np.ndarray:
+    """:func:`rpy_matrix` of each row of ``rpy`` (shape (N, 3), rad), shape (N, 3, 3), with the same
+    exact right angles: one array operation for the thousands of origins of a large file."""
+    rpy = np.asarray(rpy, dtype=float)
+    quarter = np.round(rpy / HALF_PI)
+    right = np.abs(rpy - quarter * HALF_PI) <= 4.0 * np.spacing(np.maximum(np.abs(rpy), HALF_PI))
+    turns = quarter.astype(np.int64) % 4 if rpy.size else np.zeros(rpy.shape, dtype=np.int64)
+    c = np.where(right, np.array([1.0, 0.0, -1.0, 0.0])[turns], np.cos(rpy))
+    s = np.where(right, np.array([0.0, 1.0, 0.0, -1.0])[turns], np.sin(rpy))
+    (cr, cp, cy), (sr, sp, sy) = c.T, s.T
+    zero, one = np.zeros_like(cr), np.ones_like(cr)
+    rz = np.stack([cy, -sy, zero, sy, cy, zero, zero, zero, one], axis=-1).reshape(-1, 3, 3)
+    ry = np.stack([cp, zero, sp, zero, one, zero, -sp, zero, cp], axis=-1).reshape(-1, 3, 3)
+    rx = np.stack([one, zero, zero, zero, cr, -sr, zero, sr, cr], axis=-1).reshape(-1, 3, 3)
+    return rz @ ry @ rx
+
+
 def axis_rotation(axis: np.ndarray, c: float, s: float) -> np.ndarray:
     """Rodrigues' rotation by the angle (c, s) about the unit vector ``axis``."""
     k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
