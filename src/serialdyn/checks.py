@@ -36,6 +36,14 @@ DEFAULT_SAMPLES = 100
 PRISMATIC_RANGE = 1.0
 """Half-range, m, of random prismatic positions when the joint has no stroke limits."""
 
+MASS_MATRIX_ENTRIES = 100_000
+"""Most mass-matrix entries (states x n^2) that :func:`evaluate` computes per source: the mass
+matrix of n joints costs n inverse dynamics per state, so a long chain's M is compared on the
+first ``MASS_MATRIX_ENTRIES // n^2`` states (at least one) and the report says so."""
+
+NAMES_SHOWN = 12
+"""Joint names the report's first line lists; a longer chain shows the first ones and the last."""
+
 RATE_SCALE = 2.0
 """Standard deviation of random rates (m/s, rad/s) and accelerations (x 5) without limits."""
 
@@ -144,8 +152,13 @@ def evaluate(robot: Robot, motion: Motion) -> tuple[list[Comparison], list[str]]
     """
     skipped: list[str] = []
     forces: dict[str, np.ndarray] = {}
-    masses: dict[str, np.ndarray] = {Method.NEWTON_EULER.value: mass_matrix(robot, motion.q)}
-    biases: dict[str, np.ndarray] = {Method.NEWTON_EULER.value: bias_forces(robot, motion.q, motion.dq)}
+    samples = motion.q.shape[0]
+    mass_states = min(samples, max(1, MASS_MATRIX_ENTRIES // robot.n**2))
+    q_mass = motion.q[:mass_states]
+    # M and h by Lagrange and the engines; the recursion's own, first in the report, only when
+    # there is one of those to compare it with.
+    masses: dict[str, np.ndarray] = {}
+    biases: dict[str, np.ndarray] = {}
     for method, function in METHODS.items():
         if method is Method.LAGRANGE and robot.n > lagrange_module().MAX_JOINTS:
             skipped.append(f"{method.value}: derived for at most {lagrange_module().MAX_JOINTS} joints, "
@@ -158,7 +171,8 @@ def evaluate(robot: Robot, motion: Motion) -> tuple[list[Comparison], list[str]]
         forces[method.value] = function(robot, motion).Q
         if method is Method.LAGRANGE:
             model = lagrange_module().lagrange_model(robot)
-            masses[method.value], biases[method.value] = model.terms(motion.q, motion.dq)
+            mass, biases[method.value] = model.terms(motion.q, motion.dq)
+            masses[method.value] = mass[:mass_states]
     for oracle in ORACLES:
         if not oracle.installed:
             skipped.append(f"{oracle.name}: not installed (Python module {oracle.module!r}; {INSTALL_ORACLES})")
@@ -169,8 +183,18 @@ def evaluate(robot: Robot, motion: Motion) -> tuple[list[Comparison], list[str]]
             skipped.append(f"{oracle.name}: {exc}")
             continue
         forces[oracle.name] = engine.inverse_dynamics(motion.q, motion.dq, motion.ddq)
-        masses[oracle.name] = engine.mass_matrix(motion.q)
+        masses[oracle.name] = engine.mass_matrix(q_mass)
         biases[oracle.name] = engine.bias_forces(motion.q, motion.dq)
+    if masses:
+        masses = {Method.NEWTON_EULER.value: mass_matrix(robot, q_mass), **masses}
+        biases = {Method.NEWTON_EULER.value: bias_forces(robot, motion.q, motion.dq), **biases}
+        if mass_states < samples:
+            skipped.append(f"M on {samples - mass_states} of the {samples} states: the mass matrix of {robot.n} "
+                           f"joints costs {robot.n} inverse dynamics per state, so M is compared on the first "
+                           f"{mass_states}")
+    else:
+        skipped.append(f"M and h: {Method.NEWTON_EULER.value} is their one source for this robot (no engine, and "
+                       "Lagrange's method does not apply), so there is nothing to compare them with")
     floors = robot_scales(robot, motion.dq, motion.ddq, PRISMATIC_RANGE)
     comparisons = (compare("Q", forces, floors.Q) + compare("M", masses, floors.M)
                    + compare("h", biases, floors.h))
@@ -241,7 +265,10 @@ class CheckReport:
     def text(self) -> str:
         """The report as plain text, as ``serialdyn check`` prints it."""
         robot = self.robot
-        lines = [f"robot {robot.name!r}: {robot.n} joints ({', '.join(robot.joint_names)}); "
+        names = robot.joint_names
+        if len(names) > NAMES_SHOWN:
+            names = (*names[:NAMES_SHOWN - 2], "...", names[-1])
+        lines = [f"robot {robot.name!r}: {robot.n} joints ({', '.join(names)}); "
                  f"{self.samples} random states, seed {self.seed}",
                  f"tolerance: largest |a - b| over samples and entries <= {CHECK_RTOL:g} x (largest |a| or |b| "
                  "+ the robot's scale of the quantity: mass x g x reach for forces, mass x reach^2 for M)",

@@ -66,6 +66,10 @@ class PinocchioModel:
     """
 
     def __init__(self, robot: Robot):
+        if robot.n > PINOCCHIO_MAX_JOINTS:
+            raise NotApplicable(f"Pinocchio's data for a chain grows with the cube of its joints (about 70 MB at "
+                                f"100 joints, 1.7 GB at 300); used up to {PINOCCHIO_MAX_JOINTS} joints, the robot "
+                                f"has {robot.n}")
         import pinocchio as pin
 
         self._pin = pin
@@ -117,6 +121,14 @@ class NotApplicable(ValueError):
     MuJoCo needs a mass above 1e-15 kg for every moving body; body 'bar' has 0.0 kg
     """
 
+
+PINOCCHIO_MAX_JOINTS = 150
+"""Longest chain given to Pinocchio: its ``Data`` (pinocchio 3 and 4) holds arrays of about
+70 MB x (n / 100)^3 and takes seconds to allocate beyond that (17 s and several GB at 500 joints)."""
+
+MUJOCO_MAX_JOINTS = 496
+"""Longest chain given to MuJoCo: the MJCF nests one ``<body>`` per joint, and MuJoCo's XML
+parser (TinyXML2) refuses documents nested deeper than 500 elements."""
 
 MUJOCO_MINVAL = 1e-15
 """MuJoCo's ``mjMINVAL``: every moving body needs a mass and principal inertias above it."""
@@ -196,7 +208,7 @@ def mjcf(robot: Robot) -> str:
     or limits, so that MuJoCo's inverse dynamics is the rigid-body one.
 
     Raises :class:`NotApplicable` for a body MuJoCo cannot hold (no mass, or a rotating body with
-    a singular inertia).
+    a singular inertia) and for a chain longer than :data:`MUJOCO_MAX_JOINTS`.
 
     Examples
     --------
@@ -204,6 +216,9 @@ def mjcf(robot: Robot) -> str:
     >>> mjcf(ttr_robot()).splitlines()[0]
     '<mujoco model="ttr">'
     """
+    if robot.n > MUJOCO_MAX_JOINTS:
+        raise NotApplicable(f"MuJoCo's XML parser reads at most {MUJOCO_MAX_JOINTS} nested bodies, one per joint; "
+                            f"the robot has {robot.n} joints")
     inertias = _mujoco_inertia(robot)
     lines = [
         f'<mujoco model="{robot.name}">',

@@ -130,15 +130,19 @@ class WeldResult:
         m, robot = self.motion, self.robot
         p = self.path
         pt, tp = self.ik.point.name, robot.tip_point.name
+        # A tracked point that is the tip itself (a chain with no named points) is written once.
+        tracked = pt != tp
         path_cols = ["t [s]", "s [m]", "ds [m/s]", "dds [m/s^2]", "seam_x [m]", "seam_y [m]", "seam_z [m]",
                      "target_x [m]", "target_y [m]", "target_z [m]",
-                     f"{pt}_x [m]", f"{pt}_y [m]", f"{pt}_z [m]", f"{tp}_x [m]", f"{tp}_y [m]", f"{tp}_z [m]",
+                     *([f"{pt}_x [m]", f"{pt}_y [m]", f"{pt}_z [m]"] if tracked else []),
+                     f"{tp}_x [m]", f"{tp}_y [m]", f"{tp}_z [m]",
                      f"v{tp}_x [m/s]", f"v{tp}_y [m/s]", f"v{tp}_z [m/s]",
                      f"a{tp}_x [m/s^2]", f"a{tp}_y [m/s^2]", f"a{tp}_z [m/s^2]",
                      "weave_along [m]", "weave_across [m]"]
         path_data = np.column_stack([m.t, p.travel.value, p.travel.rate, p.travel.acceleration, p.seam.position,
-                                     p.tool.position, self.tracked.position_0, self.tip.position_0,
-                                     self.tip.velocity_0, self.tip.acceleration_0, p.along.value, p.across.value])
+                                     p.tool.position, *([self.tracked.position_0] if tracked else []),
+                                     self.tip.position_0, self.tip.velocity_0, self.tip.acceleration_0,
+                                     p.along.value, p.across.value])
         power = self.sizing.power
         force_cols = ["t [s]", *force_header(robot), *(f"P_{n} [W]" for n in robot.actuator_names), "P_total [W]"]
         diag_cols = ["t [s]", "task_manipulability", "task_sigma_ratio", "tip_manipulability", "tip_sigma_ratio"]
