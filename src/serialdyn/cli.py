@@ -127,6 +127,9 @@ def main(argv: list[str] | None = None) -> int:
         from serialdyn.io.errors import DescriptionWarning
 
         warnings.simplefilter("always", DescriptionWarning)
+        # An overflow inside NumPy says nothing a user can act on: every result is checked for
+        # non-finite values (serialdyn.finite.guard), whose error names the inputs at fault.
+        warnings.filterwarnings("ignore", r"(overflow|invalid value|divide by zero) encountered", RuntimeWarning)
         first = next((a for a in (sys.argv[1:] if argv is None else argv) if not a.startswith("-")), "")
         warnings.showwarning = _show_warning(f"serialdyn {first}" if first in COMMANDS else "serialdyn")
         return _main(argv)

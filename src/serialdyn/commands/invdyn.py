@@ -8,8 +8,9 @@ from pathlib import Path
 from serialdyn.cli import CommandError
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.dynamics import AUTO, METHODS, Method, inverse_dynamics
+from serialdyn.finite import NonFiniteError
 from serialdyn.io import DescriptionError
-from serialdyn.io.motion_csv import read_motion_csv
+from serialdyn.io.motion_csv import read_motion_csv, sample_line
 from serialdyn.io.output import OutputError, output_path
 from serialdyn.io.tables import FORMATS
 from serialdyn.motion import MotionError
@@ -45,6 +46,9 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(str(exc)) from None
     try:
         forces = inverse_dynamics(robot, motion, args.method)
+    except NonFiniteError as exc:
+        line = sample_line(args.motion, exc.sample)
+        raise CommandError(str(exc.located(f"{args.motion}:{line}" if line else str(args.motion)))) from None
     except (FloatingPointError, ResourceError) as exc:
         raise CommandError(str(exc)) from None
     try:

@@ -23,6 +23,7 @@ from serialdyn.control.loop import LoopInputs, MujocoPlant, Records, run_mujoco,
 from serialdyn.control.plant import COULOMB_SMOOTHING, Actuators, Friction, Payload, true_robot
 from serialdyn.control.scenario import DEFAULT, Direction, Integrator, Scenario
 from serialdyn.control.sensors import draw_noise
+from serialdyn.finite import NonFiniteError, Source, guard, robot_sources
 from serialdyn.model import Robot
 
 SETTLING_BAND = 0.05
@@ -398,9 +399,16 @@ def _result(p: Prepared, rec: Records, done: int, elapsed: float, cpu_time: floa
             i = int(bad[0])
             limits.append(JointLimitCrossing(b.joint_name, float(p.t[i]), float(rec.q[i, j]),
                                              b.q_min if low[i] else b.q_max))
-    if not np.all(np.isfinite(rec.q)):
-        i = int(np.flatnonzero(~np.isfinite(rec.q).all(axis=1))[0])
-        raise TrackError(f"the closed loop diverged at t = {p.t[i]:.6g} s (non-finite joint values)")
+    sc = p.scenario
+    sources = [Source("control rate", np.array(sc.controller.rate), "Hz", "--rate, [controller] rate"),
+               Source("natural frequency", np.array(sc.controller.wn), "rad/s", "--wn, [controller] wn"),
+               Source("mass mismatch", np.array(sc.mismatch.mass), "", "--mass-mismatch, [mismatch] mass"),
+               Source("payload", np.array(sc.payload), "kg", "payload"), *robot_sources(p.plant_robot)]
+    try:
+        guard(rec.q, "the closed loop diverged: joint value", t=p.t,
+              columns=[f"joint {b.joint_name!r}" for b in p.plant_robot.bodies], sources=sources)
+    except NonFiniteError as exc:
+        raise TrackError(str(exc)) from None
     return TrackResult(
         robot=p.model, true_robot=p.plant_robot, scenario=p.scenario, seam_title=p.seam_title, point=p.point,
         t=p.t, q_prog=p.q_prog, q_ref=rec.q_ref, q_meas=rec.q_meas, q=rec.q, dq=rec.dq, command=rec.command,

@@ -5,8 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from serialdyn.model import Robot
+    from serialdyn.motion import Motion
 
 
 class Method(StrEnum):
@@ -120,15 +125,14 @@ class JointForces:
         return {"forces": joint_forces_figure(self)}
 
 
-def check_finite(values: np.ndarray, joint_names: tuple[str, ...], t: np.ndarray, what: str) -> None:
-    """Refuse a non-finite result computed from finite inputs, naming the joint and the sample.
+def check_finite(values: np.ndarray, joint_names: tuple[str, ...], t: np.ndarray, what: str, *,
+                 robot: Robot | None = None, motion: Motion | None = None) -> None:
+    """Refuse a non-finite result computed from finite inputs, naming the joint, the sample and,
+    with ``robot`` and ``motion``, the inputs that led to it (:func:`serialdyn.finite.guard`).
 
     ``values`` has shape (N, n), one column per joint; ``what`` names the robot and quantity.
     """
-    bad = ~np.isfinite(values)
-    if bad.any():
-        i, j = (int(x) for x in np.argwhere(bad)[0])
-        raise FloatingPointError(
-            f"{what}: non-finite value for joint {joint_names[j]!r} at sample {i} (t = {float(t[i])!r} s) "
-            f"from finite inputs; the state overflows the model's arithmetic"
-        )
+    from serialdyn.finite import dynamics_sources, guard
+
+    sources = dynamics_sources(robot, motion) if robot is not None and motion is not None else ()
+    guard(values, what, t=t, columns=[f"joint {name!r}" for name in joint_names], sources=sources)

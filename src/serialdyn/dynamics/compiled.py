@@ -141,7 +141,8 @@ def compiled_inverse_dynamics(robot: Robot, motion: Motion, threads: int | None 
     """
     motion.require_joints(robot)
     out = compiled_forces(robot, motion.q, motion.dq, motion.ddq, threads)
-    check_finite(out, robot.joint_names, motion.t, f"{robot.name}: compiled force")
+    check_finite(out, robot.joint_names, motion.t, f"{robot.name}: compiled force", robot=robot,
+                 motion=motion)
     return JointForces.of(robot, motion.t, out, Method.COMPILED.value)
 
 

@@ -365,5 +365,6 @@ def lagrange(robot: Robot, motion: Motion) -> JointForces:
         # An overflow is reported by check_finite, with the joint and the sample.
         mass, bias = model.terms(motion.q, motion.dq)
         out = np.einsum("nij,nj->ni", mass, motion.ddq) + bias
-    check_finite(out, robot.joint_names, motion.t, f"{robot.name}: Lagrange force")
+    check_finite(out, robot.joint_names, motion.t, f"{robot.name}: Lagrange force", robot=robot,
+                 motion=motion)
     return JointForces.of(robot, motion.t, out, Method.LAGRANGE.value)

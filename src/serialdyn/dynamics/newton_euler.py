@@ -197,6 +197,7 @@ def newton_euler(robot: Robot, motion: Motion) -> JointForces:
     with np.errstate(over="ignore", invalid="ignore"):
         # An overflow is reported by check_finite, with the joint and the sample.
         out = newton_euler_forces(robot, motion.q, motion.dq, motion.ddq)
-    check_finite(out, robot.joint_names, motion.t, f"{robot.name}: Newton-Euler force")
+    check_finite(out, robot.joint_names, motion.t, f"{robot.name}: Newton-Euler force", robot=robot,
+                 motion=motion)
     return JointForces.of(robot, motion.t, out, Method.NEWTON_EULER.value)
 

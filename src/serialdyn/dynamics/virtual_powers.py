@@ -172,5 +172,6 @@ def virtual_powers(robot: Robot, motion: Motion, chunk: int = DEFAULT_CHUNK, thr
             out[start:stop, j] = value
 
     run_chunks(evaluate, starts, cpu_count() if threads is None else threads)
-    check_finite(out, robot.joint_names, motion.t, f"{robot.name}: virtual-powers force")
+    check_finite(out, robot.joint_names, motion.t, f"{robot.name}: virtual-powers force", robot=robot,
+                 motion=motion)
     return JointForces.of(robot, motion.t, out, Method.VIRTUAL_POWERS.value)

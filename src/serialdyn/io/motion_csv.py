@@ -156,6 +156,26 @@ def read_motion_csv(path: str | Path, robot: Robot) -> Motion:
     return Motion(np.array(times), data[:, :n], data[:, n:2 * n], data[:, 2 * n:])
 
 
+def sample_line(path: str | Path, sample: int) -> int | None:
+    r"""The line of ``path`` that holds sample ``sample`` (0-based) of :func:`read_motion_csv`, or None.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "m.csv"
+    >>> _ = path.write_text("# comment\nt,q1,dq1,ddq1\n0,0,0,0\n\n0.1,0,0,0\n")
+    >>> sample_line(path, 1), sample_line(path, 2)
+    (5, None)
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError):
+        return None
+    rows = [number for number, raw in enumerate(text.splitlines(), start=1)
+            if raw.strip() and not raw.strip().startswith("#")]
+    return rows[sample + 1] if 0 <= sample < len(rows) - 1 else None
+
+
 def _pick_columns(path, number: int, header: list[str], robot: Robot, generic: list[str]) -> list[int]:
     """The header's columns of t, q, dq and ddq, in that order: all of them, in order, for a header
     of ``1 + 3 n`` columns; found by name in a wider one."""
