@@ -312,7 +312,7 @@ def generated_from_t_jobs(params: TTRParameters, t: np.ndarray, numba: bool) -> 
     codegen, threads = _codegen(), _numba_threads(numba)
     if codegen is None:
         return []
-    from serialdyn.robots.ttr.symbolic import ttr_time_kernel
+    from serialdyn.robots.ttr.kernel import ttr_time_kernel
 
     kernel = ttr_time_kernel(params)
     note = "motion and forces in one closed form of t"

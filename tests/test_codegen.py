@@ -16,7 +16,7 @@ from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.model import Body, Robot
 from serialdyn.opcounts import table
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
-from serialdyn.robots.ttr.symbolic import ttr_time_kernel
+from serialdyn.robots.ttr.kernel import ttr_time_kernel
 from tests.chains import SineMotion, random_robot
 from tests.helpers import RTOL_ROUNDING, assert_rel_close
 

@@ -1,13 +1,19 @@
 """Generated kernels: the closed-form model as straight-line, common-subexpression-eliminated code.
 
-The recursion of eq. (3)-(21) of the seed paper is run once on symbols (see
-:mod:`serialdyn.symbolic`) with the robot's numbers baked in; SymPy's ``cse`` turns the result into
-a sequence of scalar assignments, which is printed twice:
+The numeric recursion of eq. (3)-(21) of the seed paper is run once on traced scalars (see
+:class:`serialdyn._vec.Tape`) with the robot's numbers baked in: what it records, each distinct
+operation once and with constants folded, is a :class:`ScalarProgram` of scalar assignments
+(:func:`inverse_dynamics_program`). SymPy expressions become such programs too
+(:func:`scalar_program`; a motion law of t fused with the recursion in
+:func:`motion_law_program`). A program is printed twice:
 
 - a NumPy function, vectorised over a chunk of samples (no Python loop over samples);
 - a numba function (optional ``jit`` extra), a parallel loop over blocks of samples whose body
   is the same scalar code, with sine and cosine in pairs from :mod:`serialdyn._fasttrig` so that
   LLVM vectorises it; compiled once and cached by numba.
+
+This module imports SymPy only where SymPy expressions are given: generating the kernel of a
+robot needs none, and neither does loading any kernel from the cache.
 
 Both are written to a cache directory (``$SERIALDYN_CACHE`` or ``~/.cache/serialdyn``), one file
 per kernel, named by a SHA-256 key of what the kernel computes (the robot's full numeric
@@ -27,6 +33,7 @@ import functools
 import hashlib
 import importlib.util
 import json
+import math
 import os
 import sys
 from collections import Counter
@@ -37,10 +44,9 @@ from types import ModuleType, SimpleNamespace
 from typing import Any
 
 import numpy as np
-import sympy
-from sympy.core.parameters import distribute
 
 from serialdyn import __version__
+from serialdyn import _vec as V
 from serialdyn.dynamics.common import JointForces, Method
 from serialdyn.dynamics.virtual_powers import virtual_powers_components
 from serialdyn.io.output import write_file
@@ -49,7 +55,7 @@ from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
 from serialdyn.progress import waiting
 
-GENERATOR_VERSION = "2"
+GENERATOR_VERSION = "3"
 """Changes whenever the generated code changes for the same input; part of every cache key."""
 
 CACHE_ENV = "SERIALDYN_CACHE"
@@ -161,10 +167,11 @@ def recursion_op_count(robot: Robot) -> OpCount:
 
 @dataclass(frozen=True)
 class Argument:
-    """An input array of a kernel: ``symbols`` are its columns (one symbol: an array (N,))."""
+    """An input array of a kernel: ``symbols`` are its columns (SymPy symbols for
+    :func:`expression_kernel`, or names); one symbol with ``vector=False``: an array (N,)."""
 
     name: str
-    symbols: tuple[sympy.Symbol, ...]
+    symbols: tuple[Any, ...]
     vector: bool = True
 
     @property
@@ -172,143 +179,277 @@ class Argument:
         return len(self.symbols)
 
 
+Operand = int | float
+"""A value of a :class:`ScalarProgram`: an int indexes its values (the input columns, then the
+results of its operations), a float is a constant."""
+
+OPERATIONS = {"add": 2, "sub": 2, "mul": 2, "div": 2, "neg": 1, "sin": 1, "cos": 1, "tan": 1, "exp": 1,
+              "log": 1, "sqrt": 1, "abs": 1, "arctan2": 2, "pow": 2}
+"""The operations of a scalar program and their number of operands."""
+
+_UFUNCS = {np.add: "add", np.subtract: "sub", np.multiply: "mul", np.divide: "div", np.negative: "neg",
+           np.sin: "sin", np.cos: "cos", np.tan: "tan", np.exp: "exp", np.log: "log", np.sqrt: "sqrt",
+           np.absolute: "abs", np.arctan2: "arctan2", np.power: "pow"}
+_UFUNC_OF = {v: k for k, v in _UFUNCS.items()}
+
+
 @dataclass(frozen=True)
 class ScalarProgram:
-    """Straight-line code: ``assignments`` in order, then one expression per output column."""
+    """Straight-line code on scalars: value ``k`` is input column ``k`` (the columns of the
+    ``arguments`` in order) for ``k < inputs``, else the result of ``operations[k - inputs]``,
+    each an operation name of :data:`OPERATIONS` and its operands; then one operand per output."""
 
     arguments: tuple[Argument, ...]
-    assignments: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
-    outputs: tuple[sympy.Expr, ...]
+    operations: tuple[tuple[str, tuple[Operand, ...]], ...]
+    outputs: tuple[Operand, ...]
+
+    @property
+    def inputs(self) -> int:
+        return sum(a.width for a in self.arguments)
+
+
+def _is_ref(x: Operand) -> bool:
+    return isinstance(x, int) and not isinstance(x, bool)
+
+
+class _Builder:
+    """Records the operations of a scalar program once each (identical operations on identical
+    operands share one value: common subexpressions), folding constants where the result is
+    exact to rounding: ``c (d x)`` is ``(c d) x``, ``c x + d x`` is ``(c + d) x``, ``c x - c y``
+    is ``c (x - y)``, ``-(c x)`` is ``(-c) x``, ``a + (-b)`` is ``a - b``."""
+
+    def __init__(self, inputs: int):
+        self.inputs = inputs
+        self.ops: list[tuple[str, tuple[Operand, ...]]] = []
+        self._memo: dict[tuple, int] = {}
+
+    def _op(self, ref: Operand) -> tuple[str, tuple[Operand, ...]] | None:
+        return self.ops[ref - self.inputs] if _is_ref(ref) and ref >= self.inputs else None
+
+    def _scaled(self, x: Operand) -> tuple[float, Operand]:
+        """``(c, y)`` with ``x = c y`` (c = 1 when ``x`` is no product by a constant)."""
+        op = self._op(x)
+        if op is not None and op[0] == "mul" and not _is_ref(op[1][0]):
+            return op[1][0], op[1][1]
+        if op is not None and op[0] == "neg":
+            return -1.0, op[1][0]
+        return 1.0, x
+
+    def emit(self, name: str, *args: Operand) -> Operand:
+        args = tuple(a if _is_ref(a) else float(a) for a in args)
+        if not any(_is_ref(a) for a in args):
+            with np.errstate(all="ignore"):
+                return float(_UFUNC_OF[name](*args))
+        if name == "neg":
+            c, y = self._scaled(args[0])
+            return y if c == -1.0 else self.mul(-c, y) if c != 1.0 else self._record(name, args)
+        if name in ("add", "sub"):
+            return self._sum(name, *args)
+        if name == "mul":
+            return self.mul(*args)
+        return self._record(name, args)
+
+    def mul(self, a: Operand, b: Operand) -> Operand:
+        if not _is_ref(a) or not _is_ref(b):
+            c, x = (a, b) if not _is_ref(a) else (b, a)
+            if c == 0.0:
+                # Dropped as the recursion drops products by exact zeros (inputs are finite).
+                return 0.0
+            if c == 1.0:
+                return x
+            d, y = self._scaled(x)
+            c *= d
+            if c == -1.0:
+                return self._record("neg", (y,))
+            return y if c == 1.0 else self._record("mul", (c, y))
+        ca, a = self._scaled(a)
+        cb, b = self._scaled(b)
+        prod = self._record("mul", tuple(sorted((a, b))))
+        return self.mul(ca * cb, prod) if ca * cb != 1.0 else prod
+
+    def _sum(self, name: str, a: Operand, b: Operand) -> Operand:
+        sign = 1.0 if name == "add" else -1.0
+        if not _is_ref(b):
+            if b == 0.0:
+                return a
+            return self._record("add", (a, sign * b)) if sign * b > 0 else self._record("sub", (a, -sign * b))
+        if not _is_ref(a):
+            if a == 0.0:
+                return self.mul(sign, b)
+        ca, x = self._scaled(a) if _is_ref(a) else (a, None)
+        cb, y = self._scaled(b)
+        if x is not None and x == y and ca + sign * cb != 0.0:
+            return self.mul(ca + sign * cb, x)
+        if x is not None and abs(ca) != 1.0 and abs(ca) == abs(cb):
+            # c x + c y is c (x + y): one multiplication fewer.
+            return self.mul(ca, self._sum("add" if sign * cb == ca else "sub", x, y))
+        if cb == -1.0:
+            return self._sum("sub" if sign > 0 else "add", a, y)
+        if name == "add" and ca == -1.0:
+            return self._sum("sub", b, x)
+        if name == "add":
+            return self._record("add", tuple(sorted((a, b), key=lambda v: (_is_ref(v), v))))
+        return self._record("sub", (a, b))
+
+    def _record(self, name: str, args: tuple[Operand, ...]) -> int:
+        key = (name, tuple((_is_ref(a), a) for a in args))
+        ref = self._memo.get(key)
+        if ref is None:
+            self.ops.append((name, args))
+            ref = self._memo[key] = self.inputs + len(self.ops) - 1
+        return ref
+
+    def program(self, arguments: Sequence[Argument], outputs: Sequence[Operand]) -> ScalarProgram:
+        """The operations that ``outputs`` need, in the order they were recorded."""
+        needed: set[int] = set()
+        stack = [o for o in outputs if _is_ref(o)]
+        while stack:
+            ref = stack.pop()
+            if ref not in needed:
+                needed.add(ref)
+                op = self._op(ref)
+                if op is not None:
+                    stack.extend(a for a in op[1] if _is_ref(a))
+        kept = [k for k in range(len(self.ops)) if self.inputs + k in needed]
+        renumber = {self.inputs + k: self.inputs + i for i, k in enumerate(kept)}
+
+        def new(x: Operand) -> Operand:
+            return renumber.get(x, x) if _is_ref(x) else x
+
+        ops = tuple((self.ops[k][0], tuple(new(a) for a in self.ops[k][1])) for k in kept)
+        return ScalarProgram(tuple(arguments), ops, tuple(new(o) for o in outputs))
+
+
+def _replay(tape: V.Tape, builder: _Builder, value: dict[int, Operand]) -> Callable[[Any], Operand]:
+    """Record the operations of ``tape`` into ``builder``, its variables being the operands
+    ``value`` (by tape index); returns the operand of a traced value or a number."""
+    def operand(x: Any) -> Operand:
+        return value[x.index] if isinstance(x, V.Traced) else float(x)
+
+    for i, (ufunc, args) in enumerate(tape._ops):
+        if ufunc is not None:
+            value[i] = builder.emit(_UFUNCS[ufunc], *(operand(a) for a in args))
+        elif i not in value:
+            raise ValueError("a variable of the tape is not among the kernel's inputs")
+    return operand
+
+
+def tape_program(tape: V.Tape, leaves: Sequence[V.Traced], outputs: Sequence[Any],
+                 arguments: Sequence[Argument]) -> ScalarProgram:
+    """The scalar program of ``outputs``, traced variables of ``tape`` (or numbers) that depend on
+    ``leaves``, the input columns of ``arguments`` in order. No SymPy: the operations are those
+    the numeric code performed, with constants folded (see :class:`_Builder`)."""
+    builder = _Builder(len(leaves))
+    operand = _replay(tape, builder, {leaf.index: k for k, leaf in enumerate(leaves)})
+    return builder.program(arguments, [operand(o) for o in outputs])
+
+
+def _sympy_operands(exprs: Sequence[Any], builder: _Builder, columns: dict) -> list[Operand]:
+    """SymPy expressions as operands of ``builder``, shared subexpressions built once."""
+    import sympy
+
+    functions = {sympy.sin: "sin", sympy.cos: "cos", sympy.tan: "tan", sympy.exp: "exp", sympy.log: "log",
+                 sympy.Abs: "abs", sympy.atan2: "arctan2"}
+    memo: dict[Any, Operand] = {}
+    unknown: set[str] = set()
+
+    def power(x: Operand, k: int) -> Operand:
+        result = None
+        while k:
+            if k & 1:
+                result = x if result is None else builder.emit("mul", result, x)
+            k >>= 1
+            if k:
+                x = builder.emit("mul", x, x)
+        return result
+
+    def build(e) -> Operand:
+        if e in memo:
+            return memo[e]
+        if e.is_Symbol:
+            if e not in columns:
+                unknown.add(e.name)
+                return 0.0
+            out = columns[e]
+        elif e.is_number:
+            out = float(e)
+        elif e.is_Add:
+            out = 0.0
+            for a in e.args:
+                out = builder.emit("add", out, build(a))
+        elif e.is_Mul:
+            num: Operand = 1.0
+            den: Operand = 1.0
+            for f in e.args:
+                if f.is_Pow and f.exp.is_Integer and f.exp < 0:
+                    den = builder.emit("mul", den, power(build(f.base), int(-f.exp)))
+                else:
+                    num = builder.emit("mul", num, build(f))
+            out = num if den == 1.0 else builder.emit("div", num, den)
+        elif e.is_Pow:
+            base, exp = e.base, e.exp
+            if exp.is_Integer and exp > 0:
+                out = power(build(base), int(exp))
+            elif exp.is_Integer:
+                out = builder.emit("div", 1.0, power(build(base), int(-exp)))
+            elif exp == sympy.Rational(1, 2):
+                out = builder.emit("sqrt", build(base))
+            else:
+                out = builder.emit("pow", build(base), build(exp))
+        elif e.func in functions:
+            out = builder.emit(functions[e.func], *(build(a) for a in e.args))
+        else:
+            raise ValueError(f"cannot generate code for {e.func.__name__} in {e}")
+        memo[e] = out
+        return out
+
+    out = [build(sympy.sympify(e)) for e in exprs]
+    if unknown:
+        raise ValueError(f"the outputs depend on {', '.join(sorted(unknown))}, which are not among the kernel's inputs")
+    return out
 
 
 def scalar_program(outputs: Sequence[Any], arguments: Sequence[Argument]) -> ScalarProgram:
-    """Common-subexpression elimination of ``outputs`` (SymPy's ``cse``).
-
-    Numbers are not distributed over sums, so that the program keeps the factored shape of the
-    recursion rather than its expansion.
-    """
-    outs = [sympy.sympify(e) for e in outputs]
-    with distribute(False):
-        repl, reduced = sympy.cse(outs, symbols=sympy.numbered_symbols("_cse"), order="none")
-    # Checked after elimination: free_symbols walks a tree, and the recursion's trees are DAGs.
-    known = {s for a in arguments for s in a.symbols} | {s for s, _ in repl}
-    for e in (*(x for _, x in repl), *reduced):
-        extra = sympy.sympify(e).free_symbols - known
-        if extra:
-            names = ", ".join(sorted(s.name for s in extra))
-            raise ValueError(f"the outputs depend on {names}, which are not among the kernel's inputs")
-    return ScalarProgram(tuple(arguments), tuple(repl), tuple(reduced))
+    """The scalar program of SymPy expressions of the ``arguments``' symbols: each distinct
+    subexpression computed once (common-subexpression elimination), constants folded."""
+    columns = {s: k for k, s in enumerate(s for a in arguments for s in a.symbols)}
+    builder = _Builder(len(columns))
+    return builder.program(arguments, _sympy_operands(outputs, builder, columns))
 
 
-_FUNCTIONS = {sympy.sin: ("sin", "trig"), sympy.cos: ("cos", "trig"), sympy.tan: ("tan", "trig"),
-              sympy.exp: ("exp", "other"), sympy.log: ("log", "other"), sympy.atan2: ("arctan2", "other"),
-              sympy.Abs: ("abs", "other")}
+_KINDS = {"add": "add", "sub": "add", "mul": "mul", "div": "div", "neg": "neg", "sin": "trig", "cos": "trig",
+          "tan": "trig"}
 
 
-class _Printer:
-    """Prints SymPy expressions as Python arithmetic and counts the operations it prints."""
-
-    def __init__(self, names: dict[sympy.Symbol, str], module: str, numba: bool):
-        self.names = names
-        self.module = module
-        self.numba = numba
-        self.tally: Counter = Counter()
-
-    def __call__(self, e: sympy.Basic) -> str:
-        if e.is_Symbol:
-            return self.names[e]
-        if e.is_Number or e.is_NumberSymbol:
-            return repr(float(e))
-        if e.is_Add:
-            return self._add(e)
-        if e.is_Mul:
-            return self._mul(e)
-        if e.is_Pow:
-            return self._pow(e)
-        if e.func in _FUNCTIONS:
-            name, kind = _FUNCTIONS[e.func]
-            if self.numba:
-                name = {"arctan2": "atan2", "abs": "fabs"}.get(name, name)
-            self.tally[kind] += 1
-            return f"{self.module}.{name}({', '.join(self(a) for a in e.args)})"
-        raise ValueError(f"cannot generate code for {e.func.__name__} in {e}")
-
-    def _atom(self, e: sympy.Basic) -> str:
-        text = self(e)
-        if e.is_Add or (e.is_Number and e < 0) or (e.is_Mul and e.could_extract_minus_sign()):
-            return f"({text})"
-        return text
-
-    def _add(self, e: sympy.Add) -> str:
-        def negative(t) -> bool:
-            return (t.is_Number or t.is_Mul) and t.could_extract_minus_sign()
-
-        # Positive terms first, numbers last: a leading minus would cost a negation.
-        terms = sorted(e.args, key=lambda t: (negative(t), bool(t.is_Number)))
-        parts = []
-        for i, t in enumerate(terms):
-            neg = negative(t)
-            body = self._atom(-t) if neg else self(t)
-            if i == 0:
-                if neg:
-                    self.tally["neg"] += 1
-                parts.append(f"-{body}" if neg else body)
-            else:
-                self.tally["add"] += 1
-                parts.append(f" - {body}" if neg else f" + {body}")
-        return "".join(parts)
-
-    def _mul(self, e: sympy.Mul) -> str:
-        coeff, factors = e.as_coeff_mul()
-        num, den = [], []
-        for f in factors:
-            if f.is_Pow and f.exp.is_Integer and f.exp < 0:
-                den.append(f.base ** (-f.exp))
-            else:
-                num.append(f)
-        sign = ""
-        if coeff == -1:
-            sign = "-"
-            self.tally["neg"] += 1
-        elif coeff != 1:
-            num.insert(0, coeff)
-        if not num:
-            num = [sympy.Integer(1)]
-        self.tally["mul"] += len(num) - 1
-        text = "*".join(self._atom(f) for f in num)
-        if den:
-            self.tally["div"] += 1
-            self.tally["mul"] += len(den) - 1
-            d = "*".join(self._atom(f) for f in den)
-            text = f"{text}/{d}" if len(den) == 1 and den[0].is_Symbol else f"{text}/({d})"
-        return sign + text
-
-    def _pow(self, e: sympy.Pow) -> str:
-        base, exp = e.base, e.exp
-        if exp.is_Integer and exp < 0:
-            self.tally["div"] += 1
-            inner = base if exp == -1 else base ** (-exp)
-            return f"1.0/{self._atom(inner)}" if inner.is_Symbol else f"1.0/({self(inner)})"
-        if exp.is_Integer:
-            k = int(exp)
-            self.tally["mul"] += k - 1
-            if base.is_Symbol and k <= 3:
-                return "*".join([self(base)] * k)
-            return f"{self._atom(base)}**{k}"
-        self.tally["other"] += 1
-        if exp == sympy.Rational(1, 2):
-            return f"{self.module}.sqrt({self(base)})"
-        return f"{self._atom(base)}**{self._atom(exp)}"
+def program_op_count(program: ScalarProgram) -> OpCount:
+    """Operations per sample of the generated code, as printed."""
+    return OpCount.of(Counter(_KINDS.get(name, "other") for name, _ in program.operations))
 
 
-def _code_names(program: ScalarProgram, numba: bool) -> dict[sympy.Symbol, str]:
-    names: dict[sympy.Symbol, str] = {}
-    for a in program.arguments:
-        for j, s in enumerate(a.symbols):
-            names[s] = f"{a.name}_{j}"
-    for i, (s, _) in enumerate(program.assignments):
-        names[s] = f"x{i}"
-    return names
+def _names(program: ScalarProgram) -> list[str]:
+    names = [f"{a.name}_{j}" for a in program.arguments for j in range(a.width)]
+    return names + [f"x{k}" for k in range(len(program.operations))]
+
+
+def _expression(name: str, args: list[str], module: str) -> str:
+    if name in ("add", "sub", "mul", "div"):
+        a, b = args
+        return f"{a} {dict(add='+', sub='-', mul='*', div='/')[name]} {b}"
+    if name == "neg":
+        return f"-{args[0]}"
+    if name == "pow":
+        return f"{args[0]}**{args[1]}"
+    if module == "math":
+        name = {"arctan2": "atan2", "abs": "fabs"}.get(name, name)
+    return f"{module}.{name}({', '.join(args)})"
+
+
+def _text(x: Operand, names: Sequence[str]) -> str:
+    if _is_ref(x):
+        return names[x]
+    if not math.isfinite(x):
+        raise ValueError(f"a constant of the kernel is {x!r}; the expressions must have finite constants")
+    return repr(x) if x >= 0 else f"({x!r})"
 
 
 def _input_lines(program: ScalarProgram, numba: bool, indent: str) -> list[str]:
@@ -323,51 +464,32 @@ def _input_lines(program: ScalarProgram, numba: bool, indent: str) -> list[str]:
     return lines
 
 
-def _last_uses(program: ScalarProgram) -> dict[int, list[sympy.Symbol]]:
-    """For each assignment index, the temporaries whose last use it is (to free NumPy memory)."""
-    last: dict[sympy.Symbol, int] = {}
-    temps = {s for s, _ in program.assignments}
-    n = len(program.assignments)
-    for i, (_, e) in enumerate(program.assignments):
-        for s in e.free_symbols & temps:
-            last[s] = i
-    for e in program.outputs:
-        for s in sympy.sympify(e).free_symbols & temps:
-            last[s] = n
-    out: dict[int, list[sympy.Symbol]] = {}
-    for s, i in last.items():
-        if i < n:
-            out.setdefault(i, []).append(s)
-    return out
-
-
-def program_op_count(program: ScalarProgram) -> OpCount:
-    """Operations per sample of the generated code, as printed."""
-    printer = _Printer(_code_names(program, False), "np", False)
-    for _, e in program.assignments:
-        printer(e)
-    for e in program.outputs:
-        if not sympy.sympify(e).is_Number:
-            printer(sympy.sympify(e))
-    return OpCount.of(printer.tally)
-
-
 def numpy_source(program: ScalarProgram) -> str:
     """``evaluate(*arrays, out)``: vectorised over a chunk of samples. Vector arguments come
-    joint-major, shape (width, N); scalar arguments (N,); ``out`` has shape (N, outputs)."""
-    names = _code_names(program, False)
-    printer = _Printer(names, "np", False)
+    joint-major, shape (width, N); scalar arguments (N,); ``out`` has shape (N, outputs).
+    Each intermediate array is freed after its last use."""
+    names = _names(program)
+    base = program.inputs
+    last: dict[int, int] = {}
+    for k, (_, args) in enumerate(program.operations):
+        for a in args:
+            if _is_ref(a) and a >= base:
+                last[a] = k
+    for o in program.outputs:
+        if _is_ref(o) and o >= base:
+            last[o] = len(program.operations)
+    frees: dict[int, list[int]] = {}
+    for ref, k in last.items():
+        frees.setdefault(k, []).append(ref)
     args = ", ".join(a.name for a in program.arguments)
     lines = ["import numpy as np", "", "", f"def evaluate({args}, out):"]
     lines += _input_lines(program, False, "    ")
-    frees = _last_uses(program)
-    for i, (s, e) in enumerate(program.assignments):
-        lines.append(f"    {names[s]} = {printer(e)}")
-        if i in frees:
-            lines.append("    del " + ", ".join(names[x] for x in sorted(frees[i], key=lambda x: names[x])))
-    for j, e in enumerate(program.outputs):
-        e = sympy.sympify(e)
-        lines.append(f"    out[:, {j}] = {printer(e)}")
+    for k, (name, operands) in enumerate(program.operations):
+        lines.append(f"    {names[base + k]} = {_expression(name, [_text(a, names) for a in operands], 'np')}")
+        if k in frees:
+            lines.append("    del " + ", ".join(names[r] for r in sorted(frees[k])))
+    for j, o in enumerate(program.outputs):
+        lines.append(f"    out[:, {j}] = {_text(o, names)}")
     return "\n".join(lines) + "\n"
 
 
@@ -387,39 +509,23 @@ def _numba_body(program: ScalarProgram, indent: str) -> tuple[list[str], list[st
     """The scalar code of sample ``i`` of a block, sin and cos computed in pairs by
     ``sincos_in_range``: one call per distinct argument, placed before the first statement that
     needs it. Also returns the names of the arguments of these calls."""
-    names = _code_names(program, True)
-    printer = _Printer(dict(names), "math", True)
-    pairs: dict[sympy.Expr, tuple[sympy.Dummy, sympy.Dummy]] = {}
-    replaced: dict[sympy.Expr, sympy.Dummy] = {}
-    lines: list[str] = []
-    arguments: list[str] = []
-
-    def hoisted(e: sympy.Expr) -> sympy.Expr:
-        for node in sympy.postorder_traversal(e):
-            if node.func not in (sympy.sin, sympy.cos) or node in replaced:
-                continue
-            arg = node.args[0]
+    names = _names(program)
+    base = program.inputs
+    pairs: dict[Operand, int] = {}
+    lines = _input_lines(program, True, indent)
+    for k, (name, operands) in enumerate(program.operations):
+        if name in ("sin", "cos"):
+            arg = operands[0]
             if arg not in pairs:
-                k = len(arguments)
-                text = printer.names[arg] if arg.is_Symbol else f"_a{k}"
-                if not arg.is_Symbol:
-                    lines.append(f"{indent}{text} = {printer(arg.xreplace(replaced))}")
-                pairs[arg] = sympy.Dummy(), sympy.Dummy()
-                printer.names[pairs[arg][0]], printer.names[pairs[arg][1]] = f"_s{k}", f"_c{k}"
-                lines.append(f"{indent}_s{k}, _c{k} = sincos_in_range({text})")
-                arguments.append(text)
-            replaced[node] = pairs[arg][0 if node.func is sympy.sin else 1]
-        return e.xreplace(replaced)
-
-    lines += _input_lines(program, True, indent)
-    for s, e in program.assignments:
-        e = hoisted(e)
-        lines.append(f"{indent}{names[s]} = {printer(e)}")
+                pairs[arg] = len(pairs)
+                lines.append(f"{indent}_s{pairs[arg]}, _c{pairs[arg]} = sincos_in_range({names[arg]})")
+            names[base + k] = f"_{name[0]}{pairs[arg]}"
+            continue
+        lines.append(f"{indent}{names[base + k]} = {_expression(name, [_text(a, names) for a in operands], 'math')}")
     width = len(program.outputs)
-    for j, e in enumerate(program.outputs):
-        e = hoisted(sympy.sympify(e))
-        lines.append(f"{indent}out[{width}*i + {j}] = {printer(e)}")
-    return lines, arguments
+    for j, o in enumerate(program.outputs):
+        lines.append(f"{indent}out[{width}*i + {j}] = {_text(o, names)}")
+    return lines, [names[a] for a in pairs]
 
 
 def _numba_block(program: ScalarProgram) -> list[str]:
@@ -704,6 +810,8 @@ def expression_kernel(name: str, outputs: Sequence[Any], arguments: Sequence[Arg
         ``Argument("q", (q1, q2, q3))`` for an input (N, 3); ``Argument("t", (t,), vector=False)``
         for an input (N,).
     """
+    import sympy
+
     outs = tuple(sympy.sympify(e) for e in outputs)
     args = tuple(arguments)
     key_data = {"expressions": [sympy.srepr(e) for e in outs],
@@ -732,13 +840,63 @@ def _safe_name(name: str) -> str:
     return "".join(c if c.isalnum() or c in "-_" else "_" for c in name) or "robot"
 
 
-def inverse_dynamics_program(robot: Robot) -> ScalarProgram:
-    """The actuator forces of eq. (20)-(21) of ``robot`` as a scalar program of (q, dq, ddq)."""
-    from serialdyn.symbolic import symbolic_model
+def _joint_arguments(robot: Robot) -> tuple[Argument, ...]:
+    return tuple(Argument(name, tuple(f"{name}{k + 1}" for k in range(robot.n))) for name in ("q", "dq", "ddq"))
 
-    model = symbolic_model(robot, symbols="none")
-    args = (Argument("q", model.q), Argument("dq", model.dq), Argument("ddq", model.ddq))
-    return scalar_program(model.forces, args)
+
+def _recursion_outputs(robot: Robot, q: Sequence, dq: Sequence, ddq: Sequence) -> list:
+    state = chain_state(robot.bodies, q, dq, ddq)
+    return virtual_powers_components(robot.bodies, state, robot.gravity)
+
+
+def inverse_dynamics_program(robot: Robot) -> ScalarProgram:
+    """The actuator forces of eq. (20)-(21) of ``robot`` as a scalar program of (q, dq, ddq).
+
+    The numeric recursion (eq. 3-21) is run once on traced joint variables
+    (:class:`serialdyn._vec.Tape`): the program is the operations it performs after the exact
+    zeros and ones of the robot are skipped, each distinct one once, with constants folded. No
+    SymPy is involved, so its cost is that of one evaluation of the recursion in Python.
+    """
+    from serialdyn.resources import check_symbolic_size
+
+    check_symbolic_size(robot, "the generated kernel")
+    tape = V.Tape()
+    leaves = [tape.variable() for _ in range(3 * robot.n)]
+    n = robot.n
+    outputs = _recursion_outputs(robot, leaves[:n], leaves[n:2 * n], leaves[2 * n:])
+    return tape_program(tape, leaves, outputs, _joint_arguments(robot))
+
+
+def motion_law_program(robot: Robot, law: Any) -> ScalarProgram:
+    """The actuator forces of ``robot`` along a motion law in closed form of t, as a scalar
+    program of t: the law's joint expressions (a :class:`serialdyn.symbolic.MotionLaw`, SymPy
+    expressions of ``law.t`` and their exact derivatives) fused with the recursion of
+    eq. (3)-(21), run on them as in :func:`inverse_dynamics_program`."""
+    if len(law.q) != robot.n:
+        raise ValueError(f"motion law has {len(law.q)} joint expressions, robot {robot.name!r} has {robot.n} joints")
+    builder = _Builder(1)
+    columns = {law.t: 0}
+    q, dq, ddq = (_sympy_operands(exprs, builder, columns) for exprs in (law.q, law.dq, law.ddq))
+    # The recursion on a tape whose leaves are the law's values, then both recorded as one program.
+    tape = V.Tape()
+    leaves = [tape.variable() for _ in range(3 * robot.n)]
+    n = robot.n
+    outputs = _recursion_outputs(robot, leaves[:n], leaves[n:2 * n], leaves[2 * n:])
+    operand = _replay(tape, builder, {leaf.index: x for leaf, x in zip(leaves, (*q, *dq, *ddq), strict=True)})
+    return builder.program((Argument("t", ("t",), vector=False),), [operand(o) for o in outputs])
+
+
+def motion_law_kernel(name: str, robot: Robot, law: Callable[[], Any], law_key: Any,
+                      directory: str | os.PathLike | None = None) -> Kernel:
+    """The generated kernel of :func:`motion_law_program`: ``kernel(t) -> Q``, (N,) -> (N, n).
+
+    ``law`` makes the motion law (called only when the kernel is generated); ``law_key`` is
+    plain data (JSON) that identifies it, part of the cache key with :func:`robot_description`:
+    a cached kernel loads without SymPy.
+    """
+    key = {"motion-law": law_key, "robot": robot_description(robot)}
+    return _kernel(_safe_name(name), key, [("t", None)], robot.n, lambda: motion_law_program(robot, law()),
+                   directory)
 
 
 def inverse_dynamics_kernel(robot: Robot, directory: str | os.PathLike | None = None) -> Kernel:
@@ -800,6 +958,7 @@ __all__ = [
     "JitUnavailableError", "Kernel",
     "OpCount", "ScalarProgram", "cache_dir", "cached_inverse_dynamics_kernel", "expression_kernel",
     "generated_inverse_dynamics",
-    "inverse_dynamics_kernel", "inverse_dynamics_program", "numba_source", "numpy_source", "program_op_count",
-    "recursion_op_count", "robot_description", "scalar_program",
+    "inverse_dynamics_kernel", "inverse_dynamics_program", "motion_law_kernel", "motion_law_program",
+    "numba_source", "numpy_source", "program_op_count", "recursion_op_count", "robot_description", "scalar_program",
+    "tape_program",
 ]

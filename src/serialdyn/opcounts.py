@@ -52,7 +52,7 @@ class OpCountReport:
     --------
     >>> from serialdyn.robots.ttr import ttr_robot
     >>> opcount(ttr_robot())
-    OpCountReport(robot='ttr', n=3: recursion 33 mul 19 add, generated 15 mul 7 add, published RNE 402 mul 345 add)
+    OpCountReport(robot='ttr', n=3: recursion 33 mul 19 add, generated 15 mul 8 add, published RNE 402 mul 345 add)
     """
 
     robot: Robot

@@ -38,7 +38,7 @@ def ttr_capabilities(robot: Robot) -> Capabilities | None:
         return ttr_documents(symbols, digits, params, formats)
 
     def time_kernel(weaving: bool = True, directory=None):
-        from serialdyn.robots.ttr.symbolic import ttr_time_kernel
+        from serialdyn.robots.ttr.kernel import ttr_time_kernel
 
         return ttr_time_kernel(params, weaving, directory)
 

@@ -150,17 +150,3 @@ def ttr_documents(symbols: Sequence[str] | None = None, digits: int | None = 6, 
     out["markdown"] = S.format_markdown("TTR robot: closed-form inverse dynamics", intro,
                                         (*model.parameters, *law.parameters), variables, sections, digits, names)
     return out
-
-
-def ttr_time_kernel(params: TTRParameters | None = None, weaving: bool = True, directory=None):
-    """The TTR robot's forces as one closed form of time: the seam of eq. (8)-(9), the weaving
-    law and eq. (20)-(21) fused, compiled by :func:`serialdyn.codegen.expression_kernel`.
-    ``kernel(t) -> [f10, f21, m32]``, shape (N, 3), N and N m; ``directory`` is the kernel cache."""
-    from serialdyn.codegen import Argument, expression_kernel
-
-    p = params or TTRParameters()
-    model = ttr_symbolic_model(p, symbols="none")
-    law = ttr_motion_law(p, symbols="none", weaving=weaving)
-    exprs = S.along_motion(model.forces, model, law)
-    return expression_kernel("ttr-t" if weaving else "ttr-t-noweave", exprs,
-                             [Argument("t", (law.t,), vector=False)], directory)
