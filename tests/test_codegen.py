@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -199,3 +200,27 @@ def test_numba_kernel_loads_compiled_from_the_cache_in_a_new_process(tmp_path):
     """)
     subprocess.run([sys.executable, "-c", script], check=True, timeout=120)
     np.testing.assert_array_equal(np.load(tmp_path / "q.npy"), expected)
+
+
+def test_cached_kernels_load_and_run_without_sympy(tmp_path):
+    """A cached kernel, of a robot or of the TTR motion of t, needs no symbolic work: a new
+    process loads and evaluates both with SymPy never imported."""
+    robot, params = random_robot(np.random.default_rng(21), 4), TTRParameters()
+    C.inverse_dynamics_kernel(robot, tmp_path)
+    ttr_time_kernel(params, True, tmp_path)
+    script = textwrap.dedent(f"""
+        import sys
+        import numpy as np
+        from serialdyn import codegen as C
+        from serialdyn.robots.ttr import TTRParameters
+        from serialdyn.robots.ttr.kernel import ttr_time_kernel
+        from tests.chains import random_robot
+        robot = random_robot(np.random.default_rng(21), 4)
+        k = C.inverse_dynamics_kernel(robot, {str(tmp_path)!r})
+        t = ttr_time_kernel(TTRParameters(), True, {str(tmp_path)!r})
+        assert (k.origin, t.origin) == ("cache", "cache"), (k.reason, t.reason)
+        z = np.zeros((3, 4))
+        assert np.isfinite(k(z, z, z)).all() and np.isfinite(t(np.linspace(0.0, 1.0, 3))).all()
+        assert "sympy" not in sys.modules, "SymPy was imported"
+    """)
+    subprocess.run([sys.executable, "-c", script], check=True, timeout=120, cwd=str(Path(__file__).parents[1]))
