@@ -224,3 +224,26 @@ def test_cached_kernels_load_and_run_without_sympy(tmp_path):
         assert "sympy" not in sys.modules, "SymPy was imported"
     """)
     subprocess.run([sys.executable, "-c", script], check=True, timeout=120, cwd=str(Path(__file__).parents[1]))
+
+
+def test_auto_backend_answers_with_numpy_until_numba_is_ready(tmp_path):
+    """The first call gives the NumPy variant's forces at once and loads the numba variant in the
+    background; once it is ready the same call runs it, and both agree with the recursion."""
+    robot = ttr_robot()
+    q, dq, ddq = _states(np.random.default_rng(31), 3, samples=300)
+    kernel = C.inverse_dynamics_kernel(robot, tmp_path)
+    first = kernel(q, dq, ddq, backend="auto")
+    np.testing.assert_array_equal(first, kernel.numpy(q, dq, ddq))
+    kernel._preparing.join()
+    assert kernel.numba_ready
+    second = kernel(q, dq, ddq, backend="auto")
+    np.testing.assert_array_equal(second, kernel.numba(q, dq, ddq))
+    assert_rel_close(second, _reference(robot, q, dq, ddq), RTOL_ROUNDING, "auto backend, numba")
+
+
+def test_auto_backend_without_numba_is_numpy(tmp_path, monkeypatch):
+    kernel = C.inverse_dynamics_kernel(ttr_robot(), tmp_path)
+    monkeypatch.setitem(sys.modules, "numba", None)
+    q, dq, ddq = _states(np.random.default_rng(32), 3, samples=20)
+    np.testing.assert_array_equal(kernel(q, dq, ddq, backend="auto"), kernel.numpy(q, dq, ddq))
+    assert kernel._preparing is None

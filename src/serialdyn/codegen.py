@@ -29,6 +29,7 @@ generated code, as printed.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import importlib.util
@@ -36,6 +37,7 @@ import json
 import math
 import os
 import sys
+import threading
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -63,6 +65,11 @@ CACHE_ENV = "SERIALDYN_CACHE"
 
 DEFAULT_CHUNK = 16384
 """Samples per call of a NumPy kernel: its temporaries stay in cache, Python overhead is amortised."""
+
+AUTO_WAIT_SAMPLES = 500_000
+"""Samples from which :meth:`Kernel.auto` waits for the numba variant rather than evaluating the
+NumPy one: about where the NumPy variant of a 6-joint arm (some 400 ns per sample) takes as long
+as numba's start in a new process."""
 
 _HEADER = "# serialdyn generated kernel"
 
@@ -651,12 +658,28 @@ def _numba():
     return numba
 
 
+def _read_only(a: np.ndarray) -> np.ndarray:
+    """A read-only view: numba compiles one machine code per writability of the inputs, so that
+    every call (and the warm-up of :meth:`Kernel.auto`) takes the same one."""
+    view = a.view()
+    view.flags.writeable = False
+    return view
+
+
+def _numba_installed() -> bool:
+    """Whether numba can be imported, without importing it (that takes about half a second)."""
+    if "numba" in sys.modules:
+        return sys.modules["numba"] is not None
+    return importlib.util.find_spec("numba") is not None
+
+
 @dataclass
 class Kernel:
     """A generated kernel, loaded from the cache or freshly generated.
 
     Call it with the input arrays (time first): ``kernel(q, dq, ddq)`` for inverse dynamics,
-    ``kernel(t)`` for a kernel of t; it returns an array (N, outputs).
+    ``kernel(t)`` for a kernel of t; it returns an array (N, outputs). ``backend`` is
+    ``"numpy"`` (default), ``"numba"`` or ``"auto"`` (see :meth:`auto`).
 
     Attributes
     ----------
@@ -684,6 +707,7 @@ class Kernel:
     _numpy: ModuleType | None = None
     _numba_fn: Any = None
     _numba_block: int = 0
+    _preparing: threading.Thread | None = None
 
     @property
     def numpy_path(self) -> Path:
@@ -736,28 +760,70 @@ class Kernel:
         """
         _numba()
         arrays, n = self._check(arrays)
-        if self._numba_fn is None:
-            module = self._load(self.numba_path, "numba", numba_source)
-            self._numba_fn, self._numba_block = module.evaluate, module.BLOCK
+        if self._preparing is not None:
+            self._preparing.join()
         out = np.empty((n, self.outputs))
         if n:
-            inputs = [np.ascontiguousarray(a) for a in arrays]
-            if self._numba_fn.signatures:
+            inputs = [_read_only(np.ascontiguousarray(a)) for a in arrays]
+            if self._numba_fn is not None and self._numba_fn.signatures:
                 outside = self._numba_fn(*inputs, out)
             else:
                 with waiting(f"loading or compiling the numba kernel {self.name} (once per machine)"):
+                    self._prepare_numba()
                     outside = self._numba_fn(*inputs, out)
             for b in np.flatnonzero(outside):
                 sl = slice(b * self._numba_block, (b + 1) * self._numba_block)
                 out[sl] = self.numpy(*[a[sl] for a in arrays])
         return out
 
+    def _prepare_numba(self) -> None:
+        """Load (or generate and compile) the numba variant and run it once on one sample: numba
+        then loads its machine code from its cache, or compiles it."""
+        if self._numba_fn is None:
+            module = self._load(self.numba_path, "numba", numba_source)
+            self._numba_fn, self._numba_block = module.evaluate, module.BLOCK
+        if not self._numba_fn.signatures:
+            one = [_read_only(np.zeros((1, w) if w is not None else 1)) for _, w in self.arguments]
+            self._numba_fn(*one, np.empty((1, self.outputs)))
+
+    @property
+    def numba_ready(self) -> bool:
+        """Whether the numba variant is loaded and compiled in this process (its next call starts at once)."""
+        fn = self._numba_fn
+        return fn is not None and bool(fn.signatures) and (self._preparing is None or not self._preparing.is_alive())
+
+    def auto(self, *arrays) -> np.ndarray:
+        """Evaluate with the numba variant where it is ready in this process; otherwise, for fewer
+        than :data:`AUTO_WAIT_SAMPLES` samples, with the NumPy variant while the numba variant is
+        loaded from numba's cache (or compiled) on a background thread for the next calls. A new
+        process's first call then does not wait for numba's own start (importing numba and
+        initialising its compiler take about half a second). Without numba: the NumPy variant.
+        Both variants are the same program; their results agree to rounding."""
+        if not _numba_installed():
+            return self.numpy(*arrays)
+        if self.numba_ready:
+            return self.numba(*arrays)
+        _, n = self._check(arrays)
+        if n >= AUTO_WAIT_SAMPLES:
+            return self.numba(*arrays)
+        if self._preparing is None:
+            self._preparing = threading.Thread(target=self._prepare_quietly, name=f"numba {self.name}", daemon=True)
+            self._preparing.start()
+        return self.numpy(*arrays)
+
+    def _prepare_quietly(self) -> None:
+        # A failure here is raised again, with its message, by the next numba() call.
+        with contextlib.suppress(Exception):
+            self._prepare_numba()
+
     def __call__(self, *arrays, backend: str = "numpy") -> np.ndarray:
         if backend == "numpy":
             return self.numpy(*arrays)
         if backend == "numba":
             return self.numba(*arrays)
-        raise ValueError(f"unknown backend {backend!r}; expected 'numpy' or 'numba'")
+        if backend == "auto":
+            return self.auto(*arrays)
+        raise ValueError(f"unknown backend {backend!r}; expected 'numpy', 'numba' or 'auto'")
 
     def _check(self, arrays) -> tuple[list[np.ndarray], int]:
         if len(arrays) != len(self.arguments):
@@ -932,8 +998,9 @@ def generated_inverse_dynamics(robot: Robot, motion: Motion, backend: str = "num
     robot : Robot
     motion : Motion
         With ``motion.n == robot.n``.
-    backend : {"numpy", "numba"}
-        ``"numba"`` needs the optional ``jit`` extra.
+    backend : {"numpy", "numba", "auto"}
+        ``"numba"`` needs the optional ``jit`` extra; ``"auto"`` is numba once it is loaded in this
+        process, NumPy until then (see :meth:`Kernel.auto`).
     directory : path, optional
         Kernel cache (default: ``$SERIALDYN_CACHE`` or ``~/.cache/serialdyn``).
 
@@ -954,7 +1021,7 @@ def generated_inverse_dynamics(robot: Robot, motion: Motion, backend: str = "num
 
 
 __all__ = [
-    "CACHE_ENV", "DEFAULT_CHUNK", "GENERATOR_VERSION", "NUMBA_BLOCK", "NUMBA_FASTMATH", "Argument",
+    "AUTO_WAIT_SAMPLES", "CACHE_ENV", "DEFAULT_CHUNK", "GENERATOR_VERSION", "NUMBA_BLOCK", "NUMBA_FASTMATH", "Argument",
     "JitUnavailableError", "Kernel",
     "OpCount", "ScalarProgram", "cache_dir", "cached_inverse_dynamics_kernel", "expression_kernel",
     "generated_inverse_dynamics",

@@ -150,7 +150,7 @@ def inverse_dynamics(robot: Robot, motion, dq=None, ddq=None, method: Method | s
         if key is Method.GENERATED:
             from serialdyn.codegen import generated_inverse_dynamics
 
-            return generated_inverse_dynamics(robot, motion, backend="numba")
+            return generated_inverse_dynamics(robot, motion, backend="auto")
         return METHODS[key](robot, motion)
     try:
         key = Method(method)
