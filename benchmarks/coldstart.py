@@ -1,0 +1,203 @@
+"""Cold start of the generated kernels, each step in a new Python process on its own empty cache.
+
+Per robot (TTR, UR5, Panda, and the TTR robot's kernel of t):
+
+- generation on a cold cache: ``inverse_dynamics_kernel(robot)`` (``ttr_time_kernel`` for the
+  kernel of t) with ``$SERIALDYN_CACHE`` an empty temporary folder; then numba's compilation of
+  the kernel (its first numba call there; shown, no target);
+- load from the cache in a new process, and whether SymPy was imported by loading and evaluating it;
+- a new process's first call of the cached kernel: the numba variant, and the ``auto`` backend
+  (NumPy until numba is loaded in the background);
+- the kernel's forces against the recursion's on the same states.
+
+``python -m benchmarks.coldstart [--quick]`` prints the table; ``benchmarks.run`` adds it to its report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+TARGETS = {"generation_s": 1.5, "first_call_s": 0.2, "rel_diff": 1e-10}
+"""Issue 13's cold start: a 6-joint kernel generated in 1.5 s on a cold cache, a process's first
+call of a cached kernel in 0.2 s; forces as the recursion's to 1e-10 relative."""
+
+QUICK_TARGETS = frozenset({"no_sympy", "rel_diff"})
+"""What ``--quick`` checks: single timings on a shared machine are not stable, these are."""
+
+LABELS = {"ttr": "TTR", "ttr-t": "TTR, kernel of t", "ur5": "UR5", "panda": "Panda"}
+
+SAMPLES = 64
+"""States per call: the first call's cost is that of starting, not of the samples."""
+
+
+def _robot(name: str):
+    from benchmarks import models
+    from serialdyn.robots.ttr import ttr_robot
+
+    return ttr_robot() if name in ("ttr", "ttr-t") else getattr(models, name)()
+
+
+def _kernel(name: str, robot):
+    from serialdyn.codegen import inverse_dynamics_kernel
+
+    if name == "ttr-t":
+        from serialdyn.robots.ttr.kernel import ttr_time_kernel
+
+        return ttr_time_kernel()
+    return inverse_dynamics_kernel(robot)
+
+
+def _inputs(name: str, n: int):
+    import numpy as np
+
+    if name == "ttr-t":
+        return (np.linspace(0.0, 8.0, SAMPLES),)
+    rng = np.random.default_rng(3)
+    return tuple(rng.uniform(-1.0, 1.0, (SAMPLES, n)) for _ in range(3))
+
+
+def _reference(name: str, robot, inputs):
+    import numpy as np
+
+    from serialdyn.dynamics.virtual_powers import virtual_powers
+    from serialdyn.motion import Motion
+
+    if name == "ttr-t":
+        from serialdyn.robots.ttr import TTRParameters, ttr_motion_at
+
+        return virtual_powers(robot, ttr_motion_at(TTRParameters(), inputs[0])).Q
+    q, dq, ddq = inputs
+    return virtual_powers(robot, Motion(np.arange(SAMPLES, dtype=float), q, dq, ddq)).Q
+
+
+def child(name: str, phase: str) -> dict:
+    """One step in this process (a new one); the figures as plain data."""
+    import numpy as np
+
+    robot = _robot(name)
+    inputs = _inputs(name, robot.n)
+    out: dict = {}
+    start = time.perf_counter()
+    kernel = _kernel(name, robot)
+    out["kernel_s"] = time.perf_counter() - start
+    out["origin"] = kernel.origin
+    if phase == "cold":
+        start = time.perf_counter()
+        kernel(*inputs, backend="numba")
+        out["compile_s"] = time.perf_counter() - start
+    elif phase == "cached":
+        kernel(*inputs)
+        out["sympy_imported"] = "sympy" in sys.modules
+        start = time.perf_counter()
+        got = kernel(*inputs, backend="numba")
+        out["first_call_s"] = time.perf_counter() - start
+        out["numba_cache_hits"] = sum(kernel._numba_fn.stats.cache_hits.values())
+        ref = _reference(name, robot, inputs)
+        out["rel_diff"] = float(np.abs(got - ref).max() / np.abs(ref).max())
+    else:
+        start = time.perf_counter()
+        kernel(*inputs, backend="auto")
+        out["first_call_s"] = time.perf_counter() - start
+    return out
+
+
+def _run_child(name: str, phase: str, cache: str) -> dict:
+    from benchmarks.suite import REPO, _subprocess_env
+
+    env = {**_subprocess_env(), "SERIALDYN_CACHE": cache}
+    # numba's cache goes beside the kernel's source, into the same (cold) folder.
+    env.pop("NUMBA_CACHE_DIR", None)
+    command = [sys.executable, "-m", "benchmarks.coldstart", "--child", name, phase]
+    done = subprocess.run(command, cwd=REPO, env=env, capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise RuntimeError(f"{' '.join(command)} failed:\n{done.stderr}")
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def measure(name: str) -> dict:
+    """The steps of one robot's cold start, each in a new process, on a fresh cache."""
+    with tempfile.TemporaryDirectory(prefix="serialdyn-cold-") as cache:
+        cold = _run_child(name, "cold", cache)
+        cached = _run_child(name, "cached", cache)
+        auto = _run_child(name, "auto", cache)
+    return {"robot": name, "generation_s": cold["kernel_s"], "generated": cold["origin"] == "generated",
+            "compile_s": cold["compile_s"], "load_s": cached["kernel_s"], "loaded": cached["origin"] == "cache",
+            "sympy_imported": cached["sympy_imported"], "first_numba_s": cached["first_call_s"],
+            "numba_from_cache": cached["numba_cache_hits"] > 0, "first_auto_s": auto["first_call_s"],
+            "rel_diff": cached["rel_diff"]}
+
+
+def run(quick: bool = False) -> dict:
+    """The robots' cold starts and the targets; plain data (JSON-ready)."""
+    names = ("ttr", "ur5") if quick else ("ttr", "ttr-t", "ur5", "panda")
+    rows = [measure(name) for name in names]
+    targets = []
+
+    def check(name: str, value: float, limit: float, better: str, key: str) -> None:
+        met = value <= limit if better == "below" else value >= limit
+        targets.append({"target": name, "value": value, "limit": limit, "better": better, "met": met,
+                        "checked": not quick or key in QUICK_TARGETS})
+
+    for r in rows:
+        label = LABELS[r["robot"]]
+        check(f"{label}: kernel generation on a cold cache [s]", r["generation_s"], TARGETS["generation_s"], "below",
+              "generation_s")
+        no_sympy = float(r["loaded"] and not r["sympy_imported"])
+        check(f"{label}: cached kernel loads and runs without importing SymPy", no_sympy, 1.0, "above", "no_sympy")
+        check(f"{label}: a new process's first numba call of the cached kernel [s]", r["first_numba_s"],
+              TARGETS["first_call_s"], "below", "first_call_s")
+        check(f"{label}: a new process's first call of the cached kernel, auto backend [s]", r["first_auto_s"],
+              TARGETS["first_call_s"], "below", "first_call_s")
+        check(f"{label}: forces against the recursion (max relative difference)", r["rel_diff"], TARGETS["rel_diff"],
+              "below", "rel_diff")
+    return {"rows": rows, "targets": targets, "load_average": os.getloadavg(), "quick": quick}
+
+
+def failures(result: dict) -> list[dict]:
+    """The targets that the run checks and that are not met."""
+    return [t for t in result["targets"] if t["checked"] and not t["met"]]
+
+
+def markdown(result: dict) -> str:
+    load = ", ".join(f"{x:.2f}" for x in result["load_average"])
+    lines = ["**Cold start of the generated kernels** (each step a new Python process, on an empty "
+             f"`$SERIALDYN_CACHE`; load average at the end {load}). Seconds of wall time.", "",
+             "| robot | generation, cold | numba compilation, cold | load, cached | SymPy imported | "
+             "first numba call | first call, auto | max rel. diff |", "|---|---|---|---|---|---|---|---|"]
+    for r in result["rows"]:
+        lines.append(f"| {r['robot']} | {r['generation_s']:.3f} | {r['compile_s']:.2f} | {r['load_s']:.3f} "
+                     f"| {'yes' if r['sympy_imported'] else 'no'} | {r['first_numba_s']:.3f}"
+                     f"{'' if r['numba_from_cache'] else ' (recompiled)'} | {r['first_auto_s']:.3f} "
+                     f"| {r['rel_diff']:.1e} |")
+    lines += ["", "| target | measured | required | met | checked |", "|---|---|---|---|---|"]
+    for t in result["targets"]:
+        sign = "≤" if t["better"] == "below" else "≥"
+        lines.append(f"| {t['target']} | {t['value']:.3g} | {sign} {t['limit']:g} | {'yes' if t['met'] else '**no**'} "
+                     f"| {'yes' if t['checked'] else 'no'} |")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.coldstart", description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="TTR and UR5 only; timings shown, not enforced")
+    parser.add_argument("--child", nargs=2, metavar=("ROBOT", "PHASE"), help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.child:
+        print(json.dumps(child(*args.child)))
+        return 0
+    result = run(args.quick)
+    print(markdown(result))
+    failed = failures(result)
+    for t in failed:
+        print(f"target not met: {t['target']}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
