@@ -79,11 +79,13 @@ def main(argv: list[str] | None = None) -> int:
     if args.sweep:
         from benchmarks import sweep
 
-        sweep.main(["--quick"] * args.quick + ["--out", str(args.out)])
+        swept = sweep.main(["--quick"] * args.quick + ["--out", str(args.out)])
+    else:
+        swept = 0
     failed = suite.failures(result)
     for t in failed:
         print(f"target not met: {t['target']}", file=sys.stderr)
-    return 1 if failed else 0
+    return 1 if failed or swept else 0
 
 
 if __name__ == "__main__":

@@ -31,7 +31,7 @@ import numpy as np
 
 from benchmarks import models
 from serialdyn.io.output import write_folder
-from serialdyn.parallel import cpu_count
+from serialdyn.parallel import cpu_count, limit_threads
 
 REPO = Path(__file__).resolve().parents[1]
 RESULTS = REPO / "benchmarks" / "results"
@@ -111,8 +111,9 @@ def _pool_chunk(args) -> int:
 
     ctx = make_context(robot, seam, study)
     values = variant_values(ctx.study)
-    for i in ids:
-        row_of(ctx, i, values[i])
+    with limit_threads(1):
+        for i in ids:
+            row_of(ctx, i, values[i])
     return len(ids)
 
 
@@ -145,7 +146,7 @@ def run_case(name: str, robot, seam: Path, study: Path, workers: tuple[int, ...]
             run = {"workers": w, "variants": result.variants, "seconds": elapsed,
                    "variants_per_s": result.variants / elapsed, "tasks": int(result.task_seconds.size),
                    "task_median_s": float(np.median(result.task_seconds)),
-                   "variant_s": float(result.task_seconds.sum() / max(result.variants - 1, 1)),
+                   "variant_s": float(result.task_seconds.sum() / max(result.variants, 1)),
                    "reachable": int(result.columns["reachable"].sum())}
             if w == max(workers):
                 run["dask_overhead_s"] = dask_overhead(client)
@@ -189,8 +190,7 @@ def markdown(result: dict) -> str:
              f"`python -m benchmarks.sweep{' --quick' if result['quick'] else ''}` on {env['cpus']} CPUs "
              f"(load average {env['load'][0]:.2f} at the start), {env['date']}: "
              "`serialdyn.studies.sweep` on a LocalCluster of single-threaded worker processes, started and warmed "
-             "up before the clock starts; the time includes the three variants timed on the client, the Parquet "
-             "dataset and the table read back.", "",
+             "up before the clock starts; the time includes the Parquet dataset and the table read back.", "",
              "The process pool runs the same evaluations in a plain `multiprocessing` pool of as many "
              "processes: what the machine gives without Dask.", "",
              "| case | variants | workers | time [s] | variants/s | tasks | median task [s] | speed-up | "
@@ -275,6 +275,11 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quick and args.out.resolve() == RESULTS:
         write_folder(README.parent, {README.name: readme_with(text, README.read_text()).encode()})
     print(text)
+    missed = [c["case"] for c in result["cases"] for r in c["runs"]
+              if r["workers"] == 2 and r["speedup"] < GOAL_SPEEDUP]
+    if missed and not args.quick:
+        print(f"sweep: {', '.join(missed)} below the {GOAL_SPEEDUP}x goal on 2 workers", file=sys.stderr)
+        return 1
     return 0
 
 

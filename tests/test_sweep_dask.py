@@ -149,7 +149,7 @@ def test_two_workers_give_the_serial_table_bit_for_bit(client, files):
     serial = sweep("ttr", TTR_LINE, files / "ttr.toml", workers=0)
     parallel = sweep("ttr", TTR_LINE, files / "ttr.toml", client, out=files / "out", batch_size=1)
     assert parallel.workers == 2
-    assert len(parallel.task_seconds) == 5, "three variants are timed here, the others are 5 tasks"
+    assert len(parallel.task_seconds) == 8, "batches of one variant: 8 tasks"
     assert table_bits(parallel) == table_bits(serial)
     assert sorted(stored_ids(files / "out")) == list(range(8))
     cached = client.run(_cached_contexts)

@@ -7,9 +7,12 @@ of one single-threaded worker process per CPU. ``workers=0`` evaluates in this p
 
 - The study's context (robot, seam file, settings) is pickled once, scattered to every worker, and
   unpickled once per worker (cached by its fingerprint), whatever the number of tasks.
-- Variants are grouped into batches that last about ``task_seconds`` (1 s by default) each, judged
-  from three variants timed here, so that Dask's per-task overhead (about a millisecond) stays
-  negligible; the batches are small enough that every worker gets several.
+- The first variants go one per worker; their time on the workers sets the size of the batches of
+  the others, which last about ``task_seconds`` (1 s by default) each, so that Dask's per-task
+  overhead (about a millisecond) stays negligible, and shrink towards the end of the study, so that
+  the workers finish together.
+- Each task evaluates its variants on one thread (:func:`serialdyn.parallel.limit_threads`): the
+  cluster already runs one task per CPU.
 - Each finished batch becomes one Parquet file of the dataset at once (:mod:`.dataset`), in the order
   the batches finish; a worker that dies mid-batch has its batch run again elsewhere by Dask, and only
   finished batches, received once, are written, so every variant appears exactly once.
@@ -35,6 +38,7 @@ import numpy as np
 
 from serialdyn.io.output import claim_folder
 from serialdyn.model import Robot
+from serialdyn.parallel import keep_freed_memory, limit_threads
 from serialdyn.studies.dataset import Dataset, DatasetError, schema
 from serialdyn.studies.design import variant_values
 from serialdyn.studies.study import Study, load_study
@@ -43,11 +47,9 @@ from serialdyn.studies.variant import Context, check, evaluate
 TASK_SECONDS = 1.0
 """Aimed duration of one task: Dask's overhead per task is about 1 ms, so this keeps it near 0.1 %."""
 
-PROBES = 3
-"""Variants timed on the client before the others are batched."""
-
 TASKS_PER_WORKER = 4
-"""At least this many batches per worker when the study is small, so that the load evens out."""
+"""A batch is at most the remaining variants' share of this many tasks per worker: batches shrink
+towards the end of the study, so that no worker is left with a long last task while the others wait."""
 
 _CONTEXTS: dict[str, Context] = {}
 """The worker's unpickled study context, by fingerprint (one at a time)."""
@@ -58,6 +60,7 @@ _CONTEXTS: dict[str, Context] = {}
 def _context(fingerprint: str, payload: bytes) -> Context:
     ctx = _CONTEXTS.get(fingerprint)
     if ctx is None:
+        keep_freed_memory()
         ctx = pickle.loads(payload)
         _CONTEXTS.clear()
         _CONTEXTS[fingerprint] = ctx
@@ -68,7 +71,8 @@ def run_batch(fingerprint: str, payload: bytes, batch: list[tuple[int, dict]]) -
     """Evaluate a batch of ``(id, values)`` variants: their rows and the time it took (s)."""
     ctx = _context(fingerprint, payload)
     start = time.perf_counter()
-    rows = [row_of(ctx, i, values) for i, values in batch]
+    with limit_threads(1):
+        rows = [row_of(ctx, i, values) for i, values in batch]
     return rows, time.perf_counter() - start
 
 
@@ -156,7 +160,7 @@ def sweep(robot: Robot | str, seam: str | Path, study: Study | str | Path, clien
     task_seconds : float
         Aimed duration of one task.
     batch_size : int, optional
-        Variants per task (default: from ``task_seconds`` and three variants timed here).
+        Variants per task (default: from ``task_seconds`` and the first variants' time).
     progress : bool, optional
         Show a progress bar on stderr (default: when stderr is a terminal).
     on_batch : callable, optional
@@ -203,31 +207,18 @@ def sweep(robot: Robot | str, seam: str | Path, study: Study | str | Path, clien
             on_batch(len(stored) + len(rows), len(values))
 
     n_workers = 0
-    probes = min(PROBES, len(todo))
     try:
-        one = 0.0
-        if todo:
-            # A few variants spread over the design, timed here, set the batch size (their median, as an
-            # unreachable pose fails in a fraction of a reachable one's time); a broken evaluation fails
-            # here, with a traceback a user can read.
-            picks = sorted({0, len(todo) // 2, len(todo) - 1})[:PROBES]
-            times = []
-            for k in picks:
-                first = time.perf_counter()
-                probe = row_of(ctx, *todo[k])
-                times.append(time.perf_counter() - first)
-                store([probe], times[-1])
-            one = float(np.median(times))
-            todo = [x for k, x in enumerate(todo) if k not in picks]
-        if todo:
-            if client is None and workers == 0:
-                size = batch_size or _batch_size(one, task_seconds, len(todo), 1)
-                for k in range(0, len(todo), size):
-                    start = time.perf_counter()
-                    batch_rows = [row_of(ctx, i, v) for i, v in todo[k:k + size]]
-                    store(batch_rows, time.perf_counter() - start)
-            else:
-                n_workers = _run_on_dask(client, workers, ctx, fp, todo, one, task_seconds, batch_size, store)
+        if todo and client is None and workers == 0:
+            # The first variant, timed, sets the size of the batches stored as one part each; a broken
+            # evaluation fails here, with a traceback a user can read.
+            first = time.perf_counter()
+            store([row_of(ctx, *todo[0])], time.perf_counter() - first)
+            for batch in _batches(todo[1:], batch_size, seconds[-1], task_seconds, 1):
+                start = time.perf_counter()
+                batch_rows = [row_of(ctx, i, v) for i, v in batch]
+                store(batch_rows, time.perf_counter() - start)
+        elif todo:
+            n_workers = _run_on_dask(client, workers, ctx, fp, todo, task_seconds, batch_size, store)
     finally:
         bar.close()
     if dataset is not None:
@@ -239,19 +230,25 @@ def sweep(robot: Robot | str, seam: str | Path, study: Study | str | Path, clien
     return SweepResult(
         study=ctx.study, context=ctx, table=table, metrics=mets,
         computed=np.array(sorted(r["variant"] for r in rows), dtype=np.int64), stored=stored,
-        task_seconds=np.array(seconds[probes:] if len(seconds) > probes else seconds), workers=n_workers,
+        task_seconds=np.array(seconds), workers=n_workers,
         elapsed=time.perf_counter() - started, fingerprint=fp,
     )
 
 
-def _batch_size(one: float, task_seconds: float, remaining: int, workers: int) -> int:
-    """Variants per task: about ``task_seconds`` of work, and at least TASKS_PER_WORKER tasks a worker."""
-    by_time = max(1, math.ceil(task_seconds / max(one, 1e-9)))
-    by_balance = max(1, remaining // (TASKS_PER_WORKER * max(workers, 1)))
-    return min(by_time, by_balance)
+def _batches(todo: list, size: int | None, one: float, task_seconds: float, workers: int) -> list[list]:
+    """``todo`` cut into tasks: of ``size`` variants if given, else of about ``task_seconds`` of work
+    (``one`` the time of one variant), and at most the remaining variants' share of
+    TASKS_PER_WORKER tasks a worker."""
+    by_time = size or max(1, math.ceil(task_seconds / max(one, 1e-9)))
+    out, k = [], 0
+    while k < len(todo):
+        n = by_time if size else min(by_time, max(1, (len(todo) - k) // (TASKS_PER_WORKER * max(workers, 1))))
+        out.append(todo[k:k + n])
+        k += n
+    return out
 
 
-def _run_on_dask(client, workers, ctx, fp, todo, one, task_seconds, batch_size, store) -> int:
+def _run_on_dask(client, workers, ctx, fp, todo, task_seconds, batch_size, store) -> int:
     """Submit the batches, store each as it finishes; the number of workers that ran them."""
     from distributed import Client, LocalCluster, as_completed
 
@@ -271,12 +268,28 @@ def _run_on_dask(client, workers, ctx, fp, todo, one, task_seconds, batch_size, 
         # A cluster whose workers are still queued (dask-jobqueue) gets its first one before the study.
         client.wait_for_workers(1)
         n = max(sum(client.nthreads().values()), 1)
-        size = batch_size or _batch_size(one, task_seconds, len(todo), n)
         payload = client.scatter(pickle.dumps(ctx), broadcast=True, hash=False)
-        futures = [client.submit(run_batch, fp, payload, todo[k:k + size], pure=False)
-                   for k in range(0, len(todo), size)]
-        for _future, (batch_rows, took) in as_completed(futures, with_results=True):
+
+        def submit(batch: list) -> Any:
+            future = client.submit(run_batch, fp, payload, batch, pure=False)
+            futures.append(future)
+            return future
+
+        if batch_size:
+            queue = as_completed([submit(b) for b in _batches(todo, batch_size, 0.0, task_seconds, n)],
+                                 with_results=True)
+            rest = []
+        else:
+            # One variant per worker first: the first of them to finish, warm-up included, sizes the
+            # batches of the others (an overestimate only makes more, shorter tasks).
+            queue = as_completed([submit([x]) for x in todo[:n]], with_results=True)
+            rest = todo[n:]
+        for _future, (batch_rows, took) in queue:
             store(batch_rows, took)
+            if rest:
+                for b in _batches(rest, None, took / len(batch_rows), task_seconds, n):
+                    queue.add(submit(b))
+                rest = []
         return n
     finally:
         if futures:

@@ -1,0 +1,76 @@
+"""The library's own threads: fewer inside ``limit_threads``, and a process that keeps the memory it
+frees, as a study's workers do."""
+
+import os
+import subprocess
+import sys
+import threading
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from serialdyn.parallel import cpu_count, limit_threads
+from serialdyn.studies.run import TASKS_PER_WORKER, _batches
+
+
+def test_limit_threads_holds_in_its_context_and_thread_only():
+    full = cpu_count()
+    seen = {}
+    with limit_threads(1):
+        assert cpu_count() == 1
+        other = threading.Thread(target=lambda: seen.setdefault("other", cpu_count()))
+        other.start()
+        other.join()
+        with limit_threads(10**6):
+            assert cpu_count() == full, "a limit above the CPUs gives the CPUs"
+        assert cpu_count() == 1
+    assert cpu_count() == full
+    assert seen["other"] == full, "another thread keeps its own setting"
+
+
+ALLOCATE = """
+import resource, sys
+import numpy as np
+from serialdyn.parallel import keep_freed_memory
+if sys.argv[1] == "keep":
+    assert keep_freed_memory()
+np.ones(1 << 18)
+before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+for _ in range(200):
+    np.ones(1 << 18)
+print(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+"""
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's allocator")
+def test_a_process_that_keeps_freed_memory_stops_faulting_in_its_arrays_again():
+    """Under Dask's MALLOC_TRIM_THRESHOLD_, every 2 MiB array is mapped afresh: 512 page faults each.
+    After keep_freed_memory the same array comes back from the heap."""
+    env = dict(os.environ, MALLOC_TRIM_THRESHOLD_="65536")
+
+    def faults(mode: str) -> int:
+        out = subprocess.run([sys.executable, "-c", ALLOCATE, mode], env=env, capture_output=True, text=True,
+                             check=True)
+        return int(out.stdout)
+
+    assert faults("trim") > 200 * 256, "each array is faulted in again"
+    assert faults("keep") < 200 * 8, "the array is reused from the heap"
+
+
+@given(n=st.integers(0, 400), workers=st.integers(1, 16), one=st.floats(1e-4, 5.0),
+       size=st.one_of(st.none(), st.integers(1, 50)))
+def test_batches_cover_the_variants_in_order_and_shrink_towards_the_end(n, workers, one, size):
+    todo = list(range(n))
+    batches = _batches(todo, size, one, 1.0, workers)
+    assert [x for b in batches for x in b] == todo
+    lengths = [len(b) for b in batches]
+    if size:
+        assert all(k == size for k in lengths[:-1])
+    else:
+        assert lengths == sorted(lengths, reverse=True), "batches only shrink"
+        assert all(k * one < 1.0 + one for k in lengths), "no batch lasts much over the aimed second"
+        left = n
+        for k in lengths:
+            assert k <= max(1, left // (TASKS_PER_WORKER * workers)), "a batch takes at most its share of what is left"
+            left -= k
