@@ -176,8 +176,9 @@ def test_symbolic_result_has_every_format(tmp_path):
     assert result._repr_markdown_() == result.markdown and "\\begin{align" in result.latex
     result.write(tmp_path / "s")
     assert (tmp_path / "s" / "symbolic.txt").read_text() == result.python
-    general = symbolic(random_chain(np.random.default_rng(5), 2))
-    assert {"Q1", "Q2"} <= set(general.equations)
+    chain = random_chain(np.random.default_rng(5), 2)
+    general = symbolic(chain)
+    assert set(chain.actuator_names) <= set(general.equations)
 
 
 def test_opcount_report(tmp_path):

@@ -4,6 +4,7 @@ the symbolic path against the numeric one, and the printed forms."""
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib
 import re
 
@@ -17,6 +18,7 @@ from serialdyn.closed_form import robot_document
 from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.jacobians import point_jacobian_0
 from serialdyn.kinematics import point_kinematics
+from serialdyn.model import Robot
 from serialdyn.motion import Motion
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
 from serialdyn.robots.ttr.symbolic import ttr_document, ttr_motion_law, ttr_symbolic_model, ttr_symbols
@@ -207,21 +209,51 @@ def test_symbolic_command_rejects_an_unknown_robot():
         args.func(args)
 
 
+def _named(robot: Robot, joints: tuple[str, ...], actuators: tuple[str, ...] = ()) -> Robot:
+    bodies = tuple(dataclasses.replace(b, joint_name=j) for b, j in zip(robot.bodies, joints, strict=True))
+    return dataclasses.replace(robot, bodies=bodies, actuators=actuators)
+
+
+GENERAL_CHAINS = {
+    # The joint names q1, q2 are also the actuators' names: the joint symbols must differ from them.
+    "unnamed actuators": lambda r: r,
+    # URDF-style joint names (not plain identifiers) and actuators named apart from the joints.
+    "named actuators": lambda r: _named(r, ("shoulder_joint", "slide-joint"), ("shoulder motor", "lambda")),
+    "actuators named like other joints": lambda r: _named(r, ("a", "b"), ("b", "a")),
+}
+
+
+@pytest.mark.parametrize("chain", GENERAL_CHAINS)
 @pytest.mark.parametrize("fmt", ["markdown", "latex", "python"])
-def test_robot_document_for_a_general_chain(fmt):
-    robot = random_robot(np.random.default_rng(5), 2, "RP")
+def test_robot_document_for_a_general_chain_names_the_forces_by_the_actuators(fmt, chain):
+    robot = GENERAL_CHAINS[chain](random_robot(np.random.default_rng(5), 2, "RP"))
     text = robot_document(robot, fmt)
-    assert all((f"Q_{{{k}}}" if fmt == "latex" else f"Q{k}") in text for k in (1, 2))
+    model = S.symbolic_model(robot)
+    assert model.force_names == robot.actuator_names
+    names = {"latex": [h for h in model.force_heads], "python": [S.python_name(a) for a in robot.actuator_names],
+             "markdown": [f"**{a}**" for a in robot.actuator_names]}[fmt]
+    assert all(name in text for name in names) and "Q1" not in text
+    if fmt == "latex":
+        assert _balanced(text)
+    # The joint symbols are names of their own: no force is written in a joint's symbol.
+    symbols = {s.name for s in model.joint_symbols}
+    assert not symbols & {S.python_name(a) for a in robot.actuator_names}
     if fmt == "python":
         # The Python form, intermediates included, evaluates to the recursion's forces.
-        model = S.symbolic_model(robot)
         local = {s.name: s for s in model.joint_symbols}
         env: dict = {}
         for line in text.splitlines()[1:]:
             name, _, rhs = line.partition(" = ")
             env[name] = sympy.sympify(rhs, locals={**local, **env})
         motion = _random_state(np.random.default_rng(0), 2)
-        got = _evaluate([env[f"Q{k}"] for k in (1, 2)], model.joint_symbols, {}, motion)
+        got = _evaluate([env[S.python_name(a)] for a in robot.actuator_names], model.joint_symbols, {}, motion)
         ref = virtual_powers(robot, motion).Q
         # Numbers are printed to 6 digits.
         assert_rel_close(got, ref, 1e-4, "printed forces")
+
+
+def test_an_actuator_named_as_a_parameter_symbol_is_refused():
+    robot = _named(random_robot(np.random.default_rng(5), 2, "RP"), ("q1", "q2"), ("m1", "f2"))
+    assert S.symbolic_model(robot).force_names == ("m1", "f2")
+    with pytest.raises(S.SymbolError, match="actuator 'm1' of robot 'random2' has the name of the parameter m1"):
+        S.symbolic_model(robot, "inertial")

@@ -120,7 +120,8 @@ class SymbolicModel:
     joint_names : tuple of str
         Names of the joints of the numeric robot, in order.
     force_names : tuple of str
-        Names of the actuator forces (``Q1 .. Qn`` unless the robot's type names them).
+        Names of the actuator forces: the robot's :attr:`~serialdyn.model.Robot.actuator_names`
+        (the joint names for a robot that names no actuators), or those of its type's table.
     parameters : tuple of Parameter
         The parameters that are symbols; every other constant is a number.
     points : dict
@@ -129,6 +130,8 @@ class SymbolicModel:
         LaTeX for each symbol of the model (the paper's notation).
     plain_names : dict
         Plain-text names of the joint symbols (``λ10'`` for the rate of lambda10).
+    force_latex : tuple of str
+        LaTeX of the force names; empty for the default (``f10`` -> ``f_{10}``, other names upright).
     """
 
     name: str
@@ -143,10 +146,16 @@ class SymbolicModel:
     points: dict[str, tuple[int, tuple[Any, Any, Any]]] = field(default_factory=dict)
     latex_names: dict[sympy.Symbol, str] = field(default_factory=dict)
     plain_names: dict[sympy.Symbol, str] = field(default_factory=dict)
+    force_latex: tuple[str, ...] = ()
 
     @property
     def n(self) -> int:
         return len(self.bodies)
+
+    @property
+    def force_heads(self) -> tuple[str, ...]:
+        """LaTeX of each force name (:attr:`force_latex`, or derived from the names)."""
+        return self.force_latex or tuple(_force_latex(n) for n in self.force_names)
 
     @cached_property
     def state(self) -> ChainState:
@@ -217,13 +226,41 @@ _IDENT = re.compile(r"[A-Za-z][A-Za-z0-9]*\Z")
 
 
 def _joint_symbol_names(joint_names: Sequence[str], reserved: set[str]) -> list[str]:
-    names = []
+    """A symbol name per joint: its own name where it is a plain identifier free of ``reserved`` (the
+    parameters and the actuators, which a robot that names none calls by the joint names), else
+    ``q<k>``, else ``q_<k>``."""
+    names: list[str] = []
+    taken = set(reserved)
     for k, name in enumerate(joint_names):
-        ok = bool(_IDENT.match(name)) and not keyword.iskeyword(name) and name not in reserved
-        # Rates are "d" + name and forces "Q<k>": names of that shape could collide with them.
-        ok = ok and name not in names and not name.startswith(("d", "Q"))
-        names.append(name if ok else f"q{k + 1}")
+        own = name if _IDENT.match(name) and not keyword.iskeyword(name) else ""
+        for candidate in (own, f"q{k + 1}", f"q_{k + 1}"):
+            # Rates are "d" + name and accelerations "dd" + name: a name of that shape, or one whose
+            # rates are taken, could collide with them.
+            derived = {candidate, f"d{candidate}", f"dd{candidate}"}
+            if candidate and not candidate.startswith("d") and not derived & taken:
+                break
+        else:
+            raise SymbolError(f"joint {k + 1} ({name!r}): no symbol name is free of the robot's other names "
+                              f"({name}, q{k + 1}, q_{k + 1} and their rates are taken)")
+        names.append(candidate)
+        taken |= {candidate, f"d{candidate}", f"dd{candidate}"}
     return names
+
+
+def python_name(name: str) -> str:
+    """A name as a Python identifier, for the ``name = expression`` form: ``(t)`` becomes ``_t`` and any
+    other character that is not a letter, a digit or ``_`` becomes ``_`` (``elbow-joint`` ->
+    ``elbow_joint``); a keyword or a name starting with a digit is given a ``_``.
+
+    Examples
+    --------
+    >>> python_name("m32(t)"), python_name("elbow-joint"), python_name("2nd"), python_name("lambda")
+    ('m32_t', 'elbow_joint', '_2nd', 'lambda_')
+    """
+    out = re.sub(r"\W", "_", name.replace("(t)", "_t"))
+    if out[:1].isdigit():
+        out = "_" + out
+    return out + "_" if keyword.iskeyword(out) else out
 
 
 def _joint_symbols(names: Sequence[str]) -> tuple[tuple, tuple, tuple]:
@@ -314,7 +351,12 @@ def symbolic_model(robot: Robot, symbols: str | Iterable[str] = "none") -> Symbo
                                    _vector(com), _matrix(inertia), b.joint_name))
     gravity = tuple(_plain(value(f"g0{_AXES[i]}", robot.gravity[i])) if robot.gravity[i] != 0 else 0
                     for i in range(3))
-    names = _joint_symbol_names(robot.joint_names, set(table))
+    forces = robot.actuator_names
+    clash = [name for name in forces if python_name(name) in syms]
+    if clash:
+        raise SymbolError(f"actuator {clash[0]!r} of robot {robot.name!r} has the name of the parameter "
+                          f"{python_name(clash[0])}; keep that parameter a number (symbols) or rename the actuator")
+    names = _joint_symbol_names(robot.joint_names, set(table) | {python_name(f) for f in forces})
     q, dq, ddq = _joint_symbols(names)
     latex = _joint_latex(names, q, dq, ddq)
     params = []
@@ -325,9 +367,10 @@ def symbolic_model(robot: Robot, symbols: str | Iterable[str] = "none") -> Symbo
     points = {p.name: (p.body, tuple(_plain(x) for x in p.position)) for p in robot.points}
     tip = robot.tip_point
     points.setdefault(tip.name, (tip.body, tuple(_plain(x) for x in tip.position)))
-    return SymbolicModel(robot.name, tuple(bodies), gravity, q, dq, ddq, robot.joint_names,
-                         tuple(f"Q{k}" for k in range(1, robot.n + 1)), tuple(params), points, latex,
-                         _joint_plain(names, q, dq, ddq))
+    # Q_{name}: the generalized force of each actuator, apart from the joint symbols whatever their names.
+    heads = tuple(f"Q_{{{_latex_text(f)}}}" for f in forces)
+    return SymbolicModel(robot.name, tuple(bodies), gravity, q, dq, ddq, robot.joint_names, forces,
+                         tuple(params), points, latex, _joint_plain(names, q, dq, ddq), heads)
 
 
 def _parameter_latex(name: str) -> str:
@@ -615,12 +658,21 @@ def closed_forms(exprs: Sequence[sympy.Expr], names: Sequence[str], latex_heads:
 
 def _force_latex(name: str) -> str:
     m = re.fullmatch(r"([A-Za-z]+)(\d+)", name)
-    return f"{m.group(1)}_{{{m.group(2)}}}" if m else name
+    return f"{m.group(1)}_{{{m.group(2)}}}" if m else _latex_text(name)
+
+
+_LATEX_SPECIAL = {c: "\\" + c for c in "_#$%&{} "} | {"\\": r"\backslash ", "~": r"\sim ", "^": r"\wedge "}
+
+
+def _latex_text(name: str) -> str:
+    r"""A name in upright type, its LaTeX special characters escaped (``shoulder_pan`` ->
+    ``\mathrm{shoulder\_pan}``)."""
+    return r"\mathrm{" + "".join(_LATEX_SPECIAL.get(c, c) for c in name) + "}"
 
 
 def model_forms(model: SymbolicModel, **kw) -> ClosedForms:
     """Closed forms of the actuator forces of a model (eq. 20-21)."""
-    return closed_forms(model.forces, model.force_names, [_force_latex(n) for n in model.force_names],
+    return closed_forms(model.forces, model.force_names, model.force_heads,
                         [p.symbol for p in model.parameters if p.unit != "m/s^2"],
                         model.ddq + model.dq, model.latex_names, model.plain_names, **kw)
 
@@ -637,7 +689,7 @@ def motion_forms(model: SymbolicModel, law: MotionLaw, forms: ClosedForms | None
     params = [p.symbol for p in (*model.parameters, *law.parameters) if p.unit not in ("m/s^2",)]
     latex = {**model.latex_names, **law.latex_names}
     names = [f"{n}(t)" for n in model.force_names]
-    heads = [f"{_force_latex(n)}(t)" for n in model.force_names]
+    heads = [f"{h}(t)" for h in model.force_heads]
     plain = {**model.plain_names, **law.plain_names}
     return closed_forms(exprs, names, heads, params, (), latex, plain, trig=False, **kw)
 
@@ -712,13 +764,9 @@ def format_python(sections: Sequence[tuple[str, ClosedForms]], digits: int | Non
     for title, forms in sections:
         lines.append(f"# {title}")
         lines += [f"{s.name} = {python_of(e, digits)}" for s, e in forms.intermediates]
-        lines += [f"{_py_name(n)} = {python_of(e, digits)}"
+        lines += [f"{python_name(n)} = {python_of(e, digits)}"
                   for n, e in zip(forms.names, forms.expressions, strict=True)]
     return "\n".join(lines) + "\n"
-
-
-def _py_name(name: str) -> str:
-    return name.replace("(t)", "_t")
 
 
 _PLAIN_GREEK = {"lambda": "λ", "phi": "φ", "nu": "ν", "theta": "θ"}

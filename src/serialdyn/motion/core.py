@@ -8,7 +8,18 @@ import numpy as np
 
 
 class MotionError(ValueError):
-    """A motion that cannot be used: wrong shape, non-finite value, time not increasing."""
+    """A motion that cannot be used: wrong shape, non-finite value, time not increasing.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import Motion, MotionError
+    >>> try:
+    ...     Motion(np.array([0.0, 0.0]), np.zeros((2, 1)), np.zeros((2, 1)), np.zeros((2, 1)))
+    ... except MotionError as exc:
+    ...     print(exc)
+    t: time must increase strictly; t[0] = 0.0 >= t[1] = 0.0
+    """
 
 
 @dataclass(frozen=True)
@@ -25,6 +36,21 @@ class Motion:
         Joint rates, m/s or rad/s.
     ddq : ndarray, shape (N, n)
         Joint accelerations, m/s^2 or rad/s^2.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import Motion
+    >>> t = np.linspace(0.0, 1.0, 5)
+    >>> q = np.column_stack([0.1 * t, t**2])
+    >>> dq = np.column_stack([np.full(5, 0.1), 2 * t])
+    >>> ddq = np.column_stack([np.zeros(5), np.full(5, 2.0)])
+    >>> motion = Motion(t, q, dq, ddq)
+    >>> motion.samples, motion.n
+    (5, 2)
+    >>> print(motion.slice(1, 3).q)
+    [[0.025  0.0625]
+     [0.05   0.25  ]]
     """
 
     t: np.ndarray

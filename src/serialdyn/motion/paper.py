@@ -18,6 +18,14 @@ class PointPath:
     ----------
     position, velocity, acceleration : ndarray, shape (N, 3)
         In m, m/s and m/s^2, coordinates in T0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import elliptic_seam
+    >>> path = elliptic_seam(np.array([0.0, 8.0]), r=0.1, period=32.0, l1=1.0, l2=0.1)
+    >>> path.position.shape, path.velocity.shape, path.acceleration.shape
+    ((2, 3), (2, 3), (2, 3))
     """
 
     position: np.ndarray
@@ -27,7 +35,17 @@ class PointPath:
 
 @dataclass(frozen=True)
 class ScalarLaw:
-    """A scalar function of time with its derivatives, each of shape (N,)."""
+    """A scalar function of time with its derivatives, each of shape (N,).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import ScalarLaw
+    >>> t = np.linspace(0.0, 1.0, 3)
+    >>> law = ScalarLaw(t**2, 2 * t, np.full(3, 2.0))
+    >>> print(law.value, law.rate)
+    [0.   0.25 1.  ] [0. 1. 2.]
+    """
 
     value: np.ndarray
     rate: np.ndarray
@@ -53,6 +71,17 @@ def elliptic_seam(t: np.ndarray, r: float, period: float, l1: float, l2: float) 
         T, the time of a full ellipse, s.
     l1, l2 : float
         Height of O_3 and length O_2 O_3, m.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import elliptic_seam
+    >>> path = elliptic_seam(np.array([0.0, 8.0]), r=0.1, period=32.0, l1=1.0, l2=0.1)
+    >>> print(np.round(path.position, 6))  # O3 at t = 0 and at the end of the quarter ellipse, m
+    [[0.  0.1 1. ]
+     [0.1 0.3 1. ]]
+    >>> print(np.round(path.velocity[0], 6))  # m/s
+    [0.019635 0.       0.      ]
     """
     t = np.asarray(t, dtype=float)
     w = 2.0 * np.pi / period
@@ -75,6 +104,16 @@ def raised_cosine_weave(t: np.ndarray, amplitude: float, frequency: float) -> Sc
         phi32*, rad; the swing goes from 0 to ``2 phi32*``.
     frequency : float
         nu, in 1/s.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import raised_cosine_weave
+    >>> weave = raised_cosine_weave(np.array([0.0, 0.5, 1.0]), amplitude=0.02, frequency=0.5)
+    >>> print(np.round(weave.value, 6))  # phi32, rad: from 0 up to 2 phi32*
+    [0.   0.02 0.04]
+    >>> round(float(weave.acceleration[0]), 6)  # phi32* (2 pi nu)^2, rad/s^2
+    0.197392
     """
     t = np.asarray(t, dtype=float)
     w = 2.0 * np.pi * frequency

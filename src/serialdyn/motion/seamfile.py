@@ -46,7 +46,17 @@ DEFAULT_TOOL_AXIS = (0.0, 0.0, -1.0)
 
 
 class SeamFileError(InputError):
-    """A seam file that cannot be used: ``file:line: [table]: key: what was expected``."""
+    """A seam file that cannot be used: ``file:line: [table]: key: what was expected``.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import SeamFileError, parse_weld
+    >>> try:
+    ...     parse_weld('[seam]\\ntype = "line"\\nstart = [0, 0, 0]\\n', source="weld.toml")
+    ... except SeamFileError as exc:
+    ...     print(exc)
+    weld.toml:1: [seam]: missing key 'end': expected 3 numbers [x, y, z] in m, T0
+    """
 
 
 @dataclass(frozen=True)
@@ -67,6 +77,13 @@ class ToolSpec:
     offset : ndarray, shape (3,)
         The tool centre point relative to ``point``, in the frame of its body (m): a torch beyond a
         robot's flange.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import load_weld
+    >>> tool = load_weld("paper").tool
+    >>> tool.point, tool.z_axis.tolist(), tool.orientation is None
+    ('O3', [0.0, 0.0, -1.0], True)
     """
 
     point: str | None = None
@@ -86,7 +103,15 @@ class ToolSpec:
 
 @dataclass(frozen=True)
 class WeaveSpec:
-    """A weave and how it is applied: on a joint (``joint``, a name or 1-based index) or geometric."""
+    """A weave and how it is applied: on a joint (``joint``, a name or 1-based index) or geometric.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import load_weld
+    >>> spec = load_weld("paper").weave
+    >>> spec.mode.value, spec.joint, spec.weave.amplitude, spec.weave.frequency
+    ('joint', 'phi32', 0.02, 0.5)
+    """
 
     weave: Weave
     mode: WeaveMode
@@ -95,7 +120,17 @@ class WeaveSpec:
 
 @dataclass(frozen=True)
 class WeldSpec:
-    """A weld read from a seam file."""
+    """A weld read from a seam file.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import load_weld
+    >>> spec = load_weld("paper")
+    >>> spec.title
+    "TTR robot, the paper's quarter ellipse with its weave"
+    >>> spec.seam.kind, spec.law.duration, spec.sample_rate
+    ('ellipse', 8.0, 100.0)
+    """
 
     source: str
     title: str
@@ -290,20 +325,46 @@ def parse_weld(text: str, source: str = "<text>", overrides: Mapping[str, Mappin
     ``overrides`` maps a table name (``"time"``, ``"weave"``, ``"tool"``) to values that replace the
     file's, as ``{key: (value, option)}`` where ``option`` names the command-line option in errors;
     a ``None`` value removes the key.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import parse_weld
+    >>> text = '[seam]\\ntype = "line"\\nstart = [0, 0, 0]\\nend = [0.1, 0, 0]\\n[time]\\nspeed = 0.01\\n'
+    >>> spec = parse_weld(text)
+    >>> spec.seam.describe(), spec.law.duration
+    ('line, length 0.1 m', 10.0)
+    >>> spec = parse_weld(text, overrides={"time": {"speed": (0.02, "--speed")}})
+    >>> spec.law.duration
+    5.0
     """
     return _weld(parse_toml(text, source, SeamFileError), overrides)
 
 
 def load_weld(path, overrides: Mapping[str, Mapping] | None = None) -> WeldSpec:
     """A weld from a seam file (see :func:`parse_weld`), or from a seam shipped with serialdyn by its
-    name (``"paper"``, see :func:`serialdyn.data.names`) when no such file exists."""
+    name (``"paper"``, see :func:`serialdyn.data.names`) when no such file exists.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import load_weld
+    >>> spec = load_weld("line_zigzag")
+    >>> spec.seam.kind, spec.weave.weave.pattern.value, spec.weave.mode.value
+    ('line', 'zigzag', 'geometric')
+    """
     return _weld(read_toml(seam_file(path), SeamFileError), overrides)
 
 
 def seam_file(spec) -> Path:
     """The seam file that ``spec`` names: a path, else, for a bare name, the shipped seam of that name
     (``paper`` or ``paper.toml``); :class:`SeamFileError` lists the shipped seams when neither exists.
-    A folder of that name (an output folder ``--out paper``, say) does not hide the shipped seam."""
+    A folder of that name (an output folder ``--out paper``, say) does not hide the shipped seam.
+
+    Examples
+    --------
+    >>> from serialdyn.motion.seamfile import seam_file
+    >>> seam_file("paper").name
+    'paper.toml'
+    """
     from serialdyn import data
 
     path = Path(spec)

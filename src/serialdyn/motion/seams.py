@@ -38,7 +38,17 @@ JOIN_RTOL = 1e-9
 
 
 class SeamError(ValueError):
-    """A seam that cannot be built: the message names the segment and what was expected."""
+    """A seam that cannot be built: the message names the segment and what was expected.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import LineSeam, SeamError
+    >>> try:
+    ...     LineSeam([0, 0, 0], [0, 0, 0])
+    ... except SeamError as exc:
+    ...     print(exc)
+    line: start and end are the same point [0.0, 0.0, 0.0]
+    """
 
 
 @dataclass(frozen=True)
@@ -57,6 +67,18 @@ class SeamGeometry:
         ``d2p/ds2``, the curvature vector ``kappa n``, 1/m.
     d3 : ndarray, shape (N, 3)
         ``d3p/ds3``, 1/m^2.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import ArcSeam
+    >>> arc = ArcSeam(center=[0, 0, 0], start=[0.1, 0, 0], normal=[0, 0, 1], sweep=np.pi / 2)
+    >>> g = arc.at_arc_length(np.array([0.0, arc.length]))
+    >>> print(np.round(g.position, 6))  # m
+    [[0.1 0.  0. ]
+     [0.  0.1 0. ]]
+    >>> print(np.round(g.curvature[0], 6) + 0.0)  # kappa n, 1/m: 1/R towards the centre
+    [-10.   0.   0.]
     """
 
     s: np.ndarray
@@ -68,7 +90,15 @@ class SeamGeometry:
 
 @dataclass(frozen=True)
 class Join:
-    """Where two segments of a seam meet: arc length ``s`` (m) and a label for reports."""
+    """Where two segments of a seam meet: arc length ``s`` (m) and a label for reports.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import rounded_polyline
+    >>> seam = rounded_polyline([[0, 0, 0], [0.1, 0, 0], [0.1, 0.1, 0]], radius=0.0)
+    >>> seam.joins
+    (Join(s=0.1, label='line 1 -> line 2'),)
+    """
 
     s: float
     label: str
@@ -84,6 +114,14 @@ def locate(edges: np.ndarray, x: np.ndarray, side: Side = "right") -> np.ndarray
 
     ``side="right"`` takes the piece that starts at a breakpoint, ``"left"`` the one that ends there;
     values within :data:`LOCATE_RTOL` of a breakpoint count as on it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import locate
+    >>> edges = np.array([0.0, 1.0, 2.0])
+    >>> locate(edges, np.array([0.5, 1.0, 2.0])), locate(edges, np.array([0.5, 1.0, 2.0]), side="left")
+    (array([0, 1, 1]), array([0, 0, 1]))
     """
     edges = np.asarray(edges, dtype=float)
     tol = LOCATE_RTOL * max(abs(float(edges[0])), abs(float(edges[-1])), float(edges[-1] - edges[0]))
@@ -126,6 +164,15 @@ def unit_derivatives(c: np.ndarray, c1: np.ndarray, c2: np.ndarray) -> tuple[np.
 
     With ``n = |c|``: ``n' = u . c'``, ``u' = (c' - n' u) / n``, ``n'' = u' . c' + u . c''``,
     ``u'' = (c'' - n'' u - 2 n' u') / n``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import unit_derivatives
+    >>> c = np.array([[2.0, 0.0, 0.0]])  # c(u) = [2, u, 0] at u = 0
+    >>> u, u1, u2 = unit_derivatives(c, np.array([[0.0, 1.0, 0.0]]), np.zeros((1, 3)))
+    >>> print(u, u1, u2)
+    [[1. 0. 0.]] [[0.  0.5 0. ]] [[-0.25  0.    0.  ]]
     """
     n = np.linalg.norm(c, axis=-1)
     u = c / n[:, None]
@@ -185,7 +232,18 @@ class _ArcLengthMap:
 
 
 class Seam:
-    """Base class of seams. Subclasses give :attr:`length` and :meth:`at_arc_length`."""
+    """Base class of seams. Subclasses give :attr:`length` and :meth:`at_arc_length`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import LineSeam, Seam
+    >>> seam = LineSeam([0, 0, 0], [0.3, 0.4, 0])
+    >>> isinstance(seam, Seam), seam.describe()
+    (True, 'line, length 0.5 m')
+    >>> print(seam.at_arc_length(np.array([0.25])).position)
+    [[0.15 0.2  0.  ]]
+    """
 
     length: float
     kind: str = "seam"
@@ -253,7 +311,19 @@ class _NativeSeam(Seam):
 
 
 class LineSeam(Seam):
-    """A straight seam from ``start`` to ``end`` (m, T0)."""
+    """A straight seam from ``start`` to ``end`` (m, T0).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import LineSeam
+    >>> seam = LineSeam([0.4, -0.1, 0.2], [0.4, 0.1, 0.2])
+    >>> seam.length
+    0.2
+    >>> g = seam.at_arc_length(np.array([0.0, 0.1, 0.2]))
+    >>> print(g.position[:, 1], g.tangent[0])
+    [-0.1  0.   0.1] [0. 1. 0.]
+    """
 
     kind = "line"
 
@@ -280,6 +350,16 @@ class ArcSeam(Seam):
 
     ``p(s) = c + R (cos(s/R) e1 + sin(s/R) e2)`` with ``e1`` from the centre to the start and
     ``e2 = n x e1``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import ArcSeam
+    >>> arc = ArcSeam.through([0.1, 0, 0], [0, 0.1, 0], [-0.1, 0, 0])
+    >>> round(arc.radius, 9), round(arc.sweep, 9), round(arc.length, 9)
+    (0.1, 3.141592654, 0.314159265)
+    >>> print(np.round(arc.center, 9) + 0.0)
+    [0. 0. 0.]
     """
 
     kind = "arc"
@@ -350,6 +430,16 @@ class EllipseSeam(_NativeSeam):
 
     An ellipse's arc length has no closed form: ``s(theta)`` is integrated by adaptive
     Gauss-Legendre quadrature (:data:`ARC_LENGTH_RTOL`) and inverted by Newton's method.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import EllipseSeam
+    >>> seam = EllipseSeam([0, 0.3, 1.0], [0, -0.2, 0], [0.1, 0, 0], 0.0, np.pi / 2)  # the paper's, eq. 8
+    >>> round(seam.length, 9)  # m, by quadrature
+    0.242211206
+    >>> print(np.round(seam.at_arc_length(np.array([seam.length])).position, 6))
+    [[0.1 0.3 1. ]]
     """
 
     kind = "ellipse"
@@ -395,6 +485,16 @@ class SplineSeam(_NativeSeam):
     ``bc_type`` is scipy's end condition: ``"not-a-knot"`` (default) or ``"natural"``. The spline is
     twice continuously differentiable: position, tangent and curvature are continuous at the knots;
     ``d3p/ds3`` steps there, and one-sided evaluation returns the exact limits.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import SplineSeam
+    >>> seam = SplineSeam([[0, 0, 0], [0.1, 0.02, 0], [0.2, 0, 0]])
+    >>> round(seam.length, 6), len(seam.joins)
+    (0.205212, 1)
+    >>> print(np.round(seam.at_arc_length(np.array([seam.length])).position, 9) + 0.0)
+    [[0.2 0.  0. ]]
     """
 
     kind = "spline"
@@ -447,7 +547,18 @@ class SplineSeam(_NativeSeam):
 
 
 class ChainSeam(Seam):
-    """Segments joined end to start into one seam; ``s`` runs over the whole chain."""
+    """Segments joined end to start into one seam; ``s`` runs over the whole chain.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import ArcSeam, ChainSeam, LineSeam
+    >>> line = LineSeam([0, 0, 0], [0.1, 0, 0])
+    >>> arc = ArcSeam([0.1, 0.05, 0], [0.1, 0, 0], [0, 0, 1], np.pi / 2)
+    >>> chain = ChainSeam([line, arc])
+    >>> round(chain.length, 6), [j.label for j in chain.joins]
+    (0.17854, ['segment 1 (line) -> segment 2 (arc)'])
+    """
 
     kind = "chain"
 
@@ -505,6 +616,13 @@ def rounded_polyline(points, radius: float) -> Seam:
     """Straight segments through ``points`` (m, T0) with each corner rounded by a circular arc of
     ``radius`` (m) tangent to both segments: line-arc-line, tangent continuous. ``radius = 0``
     leaves sharp corners, where the direction of travel steps.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import rounded_polyline
+    >>> seam = rounded_polyline([[0, 0, 0], [0.2, 0, 0], [0.2, 0.2, 0]], radius=0.05)
+    >>> seam.describe()
+    'chain of 3 segments (line, arc, line), length 0.37854 m'
     """
     try:
         pts = np.array(points, dtype=float)
@@ -568,6 +686,16 @@ def plane_of(points: np.ndarray, rtol: float = 1e-9) -> tuple[np.ndarray, np.nda
     ``e1``, ``e2`` are orthonormal axes of the plane, two axes of T0 where the plane is normal to the
     third (``x0, y0`` for a horizontal plane); points on a line span a plane with ``e2`` chosen
     perpendicular to it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import plane_of
+    >>> origin, e1, e2 = plane_of(np.array([[0, 0, 1.0], [1, 0, 1.0], [0, 1, 1.0]]))
+    >>> print(origin.round(6), e1, e2)  # a horizontal plane: the axes x0 and y0
+    [0.333333 0.333333 1.      ] [1. 0. 0.] [0. 1. 0.]
+    >>> plane_of(np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1.0]])) is None  # a tetrahedron's corners
+    True
     """
     pts = np.asarray(points, dtype=float)
     origin = pts.mean(axis=0)

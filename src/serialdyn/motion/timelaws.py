@@ -23,7 +23,17 @@ from serialdyn.resources import check_memory
 
 
 class TimeLawError(ValueError):
-    """A time law that cannot be built; the message says which value and what was expected."""
+    """A time law that cannot be built; the message says which value and what was expected.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import TimeLawError, TravelLaw
+    >>> try:
+    ...     TravelLaw(length=0.01, speed=0.1, ramp_time=0.5)
+    ... except TimeLawError as exc:
+    ...     print(exc)  # doctest: +ELLIPSIS
+    the seam is 0.01 m long, but speeding up ... needs 0.05 m; expected a lower speed or a shorter ramp
+    """
 
 
 class Ramp(StrEnum):
@@ -32,6 +42,16 @@ class Ramp(StrEnum):
     ``linear``: ``h = x`` (trapezoidal speed; the acceleration steps at the ramp ends);
     ``cubic``: ``h = 3x^2 - 2x^3`` (S-curve; acceleration continuous, jerk steps);
     ``quintic``: ``h = 10x^3 - 15x^4 + 6x^5`` (acceleration and jerk continuous).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import Ramp
+    >>> Ramp("cubic").peak_factor
+    1.5
+    >>> big_h, h, dh = Ramp.QUINTIC.shape(np.array([0.0, 0.5, 1.0]))
+    >>> print(h, big_h[-1])
+    [0.  0.5 1. ] 0.5
     """
 
     LINEAR = "linear"
@@ -53,7 +73,14 @@ class Ramp(StrEnum):
 
 
 class Variable(StrEnum):
-    """What a time law drives: arc length along the seam, or a seam's own parameter."""
+    """What a time law drives: arc length along the seam, or a seam's own parameter.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import PaperLaw, TravelLaw
+    >>> TravelLaw(0.1, 0.01).variable.value, PaperLaw(32.0).variable.value
+    ('arc length', 'parameter')
+    """
 
     ARC_LENGTH = "arc length"
     PARAMETER = "parameter"
@@ -84,6 +111,18 @@ class TravelLaw:
     length, speed, ramp_time, dwell_start, dwell_end : float
         m, m/s, s, s, s.
     ramp : Ramp
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import TravelLaw
+    >>> law = TravelLaw(length=0.2, speed=0.01, ramp_time=1.0)
+    >>> law.duration, law.cruise_time
+    (21.0, 19.0)
+    >>> print(np.round(law.evaluate([0.0, 0.5, 10.0, 21.0]).rate, 6))  # m/s
+    [0.    0.005 0.01  0.   ]
+    >>> law.describe()
+    'travel at 0.01 m/s over 0.2 m, quintic ramps of 1 s (peak acceleration 0.01875 m/s^2); 21 s in all'
     """
 
     length: float
@@ -181,6 +220,15 @@ class PaperLaw:
     It drives an :class:`~serialdyn.motion.seams.EllipseSeam`'s parameter, not its arc length, so
     that the paper's seam is reproduced exactly (a constant rate of ``theta`` is not a constant
     travel speed). ``duration`` is the time to run from ``theta0`` to ``theta1``.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import PaperLaw
+    >>> law = PaperLaw(period=32.0)
+    >>> law.duration, round(law.rate, 6)  # s, rad/s
+    (8.0, 0.19635)
+    >>> print(law.evaluate([0.0, 8.0]).value.round(6))  # theta, rad
+    [0.       1.570796]
     """
 
     period: float
@@ -224,6 +272,13 @@ def sample_times(duration: float, rate: float, joints: int | None = None) -> np.
     ``rate`` is in samples per second; the seed paper's quarter ellipse (8 s) at 100 per second gives
     the same 801 samples as ``serialdyn ttr``. With ``joints``, a run of that many joints over these
     samples that cannot fit in memory raises :class:`serialdyn.resources.ResourceError` first.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import sample_times
+    >>> t = sample_times(8.0, 100.0)
+    >>> t.shape, float(t[1]), float(t[-1])
+    ((801,), 0.01, 8.0)
     """
     rate = _number(rate, "sample_rate", strict=True)
     n = round(duration * rate) + 1

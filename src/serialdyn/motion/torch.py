@@ -43,7 +43,17 @@ from serialdyn.motion.seams import ChainSeam, Seam, Side, SplineSeam, locate, un
 
 
 class TorchError(ValueError):
-    """A torch or surface normal that cannot be used; the message says which value and what was expected."""
+    """A torch or surface normal that cannot be used; the message says which value and what was expected.
+
+    Examples
+    --------
+    >>> from serialdyn.motion.torch import AngleLaw, TorchError
+    >>> try:
+    ...     AngleLaw((0.1, 0.0), (0.0, 0.2))
+    ... except TorchError as exc:
+    ...     print(exc)
+    angle law: the arc lengths must increase, got [0.1, 0.0]
+    """
 
 
 def _quintic(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -109,7 +119,21 @@ class AngleLaw:
 
 class SurfaceNormal:
     """The surface normal along a seam: :meth:`at` gives ``n(s)`` and its derivatives by arc length,
-    each (N, 3); ``n`` need be neither unit nor perpendicular to the seam."""
+    each (N, 3); ``n`` need be neither unit nor perpendicular to the seam.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import LineSeam
+    >>> from serialdyn.motion.torch import ConstantNormal, SurfaceNormal
+    >>> normal = ConstantNormal([0, 0, 2.0])
+    >>> isinstance(normal, SurfaceNormal)
+    True
+    >>> n, n_s, n_ss = normal.at(LineSeam([0, 0, 0], [0.1, 0, 0]), np.array([0.0, 0.05]))
+    >>> print(n)
+    [[0. 0. 1.]
+     [0. 0. 1.]]
+    """
 
     def at(self, seam: Seam, s: np.ndarray, side: Side = "right") -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         raise NotImplementedError
@@ -127,7 +151,14 @@ def _unit3(value, what: str) -> np.ndarray:
 
 @dataclass(frozen=True)
 class ConstantNormal(SurfaceNormal):
-    """One normal for the whole seam (a flat plate, or the bisector of a fillet's two plates)."""
+    """One normal for the whole seam (a flat plate, or the bisector of a fillet's two plates).
+
+    Examples
+    --------
+    >>> from serialdyn.motion.torch import ConstantNormal
+    >>> print(ConstantNormal([0, 1, 1]).normal.round(6))  # made unit: a fillet's bisector
+    [0.       0.707107 0.707107]
+    """
 
     normal: np.ndarray = field(default_factory=lambda: np.array([0.0, 0.0, 1.0]))
 
@@ -143,7 +174,19 @@ class ConstantNormal(SurfaceNormal):
 @dataclass(frozen=True)
 class SegmentNormals(SurfaceNormal):
     """One normal per segment of a :class:`~serialdyn.motion.seams.ChainSeam` (where two segments
-    with different normals meet, the torch turns at once: the orientation steps)."""
+    with different normals meet, the torch turns at once: the orientation steps).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import rounded_polyline
+    >>> from serialdyn.motion.torch import SegmentNormals
+    >>> seam = rounded_polyline([[0, 0, 0], [0.1, 0, 0], [0.1, 0.1, 0]], radius=0.0)
+    >>> normals = SegmentNormals(([0, 0, 1], [1, 0, 1]))
+    >>> print(normals.at(seam, np.array([0.05, 0.15]))[0].round(6))
+    [[0.       0.       1.      ]
+     [0.707107 0.       0.707107]]
+    """
 
     normals: tuple[np.ndarray, ...]
 
@@ -164,7 +207,19 @@ class SegmentNormals(SurfaceNormal):
 class PointNormals(SurfaceNormal):
     """Normals given at the points of a :class:`~serialdyn.motion.seams.SplineSeam`, interpolated by
     a cubic spline in the same chord-length parameter (not-a-knot), so that the normal is twice
-    continuously differentiable along the seam, as the seam is."""
+    continuously differentiable along the seam, as the seam is.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import SplineSeam
+    >>> from serialdyn.motion.torch import PointNormals
+    >>> seam = SplineSeam([[0, 0, 0], [0.1, 0.02, 0], [0.2, 0, 0]])
+    >>> normals = PointNormals([[0, 0, 1], [0, 0, 1], [0, 0, 1]])
+    >>> print(normals.at(seam, np.array([0.0, 0.1]))[0].round(6) + 0.0)
+    [[0. 0. 1.]
+     [0. 0. 1.]]
+    """
 
     normals: np.ndarray
 
@@ -211,6 +266,16 @@ class Torch:
         Angle of a bent (swan-neck) torch, rad: its axis is the flange body's z axis turned by ``bend``
         about the body's x axis, so the body's orientation is the torch frame's times ``R_x(bend)^T``
         (:attr:`body_rotation`). 0: a straight torch along the flange's axis.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.torch import AngleLaw, Torch
+    >>> torch = Torch(work=AngleLaw.constant(np.radians(45)), travel=AngleLaw.constant(np.radians(10)))
+    >>> torch.describe()
+    'work angle 45 deg, travel angle 10 deg (push > 0), rotation about the torch axis 0 deg'
+    >>> print(Torch(bend=np.radians(22)).axis_in_body.round(6))
+    [ 0.       -0.374607  0.927184]
     """
 
     work: AngleLaw = field(default_factory=AngleLaw)
@@ -261,6 +326,17 @@ class TorchFrames:
         ``omega`` (rad/s) and ``epsilon`` (rad/s^2) of the torch frame, in T0.
     seam_frame : ndarray, shape (N, 3, 3)
         Columns: the seam frame's x (tangent), y (across), z (surface normal) in T0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import LineSeam, ScalarLaw
+    >>> from serialdyn.motion.torch import Torch, torch_frames
+    >>> seam = LineSeam([0, 0, 0], [0.1, 0, 0])
+    >>> travel = ScalarLaw(np.array([0.0, 0.05]), np.full(2, 0.01), np.zeros(2))
+    >>> frames = torch_frames(seam, travel, Torch())
+    >>> frames.rotation.shape, frames.angular_velocity.shape, frames.seam_frame.shape
+    ((2, 3, 3), (2, 3), (2, 3, 3))
     """
 
     rotation: np.ndarray
@@ -298,7 +374,20 @@ def _vee(m: np.ndarray) -> np.ndarray:
 
 
 def seam_frames(seam: Seam, normal: SurfaceNormal, s: np.ndarray, side: Side = "right"):
-    """The seam frame ``[x y z]`` at arc lengths ``s`` and its first two derivatives by s, each (N, 3, 3)."""
+    """The seam frame ``[x y z]`` at arc lengths ``s`` and its first two derivatives by s, each (N, 3, 3).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import ArcSeam
+    >>> from serialdyn.motion.torch import ConstantNormal, seam_frames
+    >>> arc = ArcSeam([0, 0, 0], [0.1, 0, 0], [0, 0, 1], np.pi / 2)
+    >>> frame, frame_s, frame_ss = seam_frames(arc, ConstantNormal(), np.array([0.0]))
+    >>> print(frame[0].round(6) + 0.0)  # columns: tangent, across (to the left), normal
+    [[ 0. -1.  0.]
+     [ 1.  0.  0.]
+     [ 0.  0.  1.]]
+    """
     g = seam.at_arc_length(s, side)
     x, x1, x2 = g.tangent, g.curvature, g.d3
     n, n1, n2 = normal.at(seam, g.s, side)
@@ -326,7 +415,21 @@ FLIP = np.diag([1.0, -1.0, -1.0])
 def torch_frames(seam: Seam, travel: ScalarLaw, torch: Torch, side: Side = "right",
                  rotation: AngleLaw | None = None) -> TorchFrames:
     """Torch frames where the law puts the torch: ``travel`` is the arc length ``s(t)`` (m) with its
-    rates. ``rotation`` replaces the torch's rotation law (the 5-axis solver's choice)."""
+    rates. ``rotation`` replaces the torch's rotation law (the 5-axis solver's choice).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import ArcSeam, ScalarLaw
+    >>> from serialdyn.motion.torch import Torch, torch_frames
+    >>> arc = ArcSeam([0, 0, 0], [0.1, 0, 0], [0, 0, 1], np.pi / 2)
+    >>> travel = ScalarLaw(np.array([0.0]), np.array([0.01]), np.array([0.0]))  # 10 mm/s
+    >>> frames = torch_frames(arc, travel, Torch())
+    >>> print(frames.rotation[0][:, 2].round(6) + 0.0)  # the torch axis points into the work
+    [ 0.  0. -1.]
+    >>> print(frames.angular_velocity[0].round(6) + 0.0)  # v / R about z0, rad/s
+    [0.  0.  0.1]
+    """
     s = travel.value
     frame, frame1, frame2 = seam_frames(seam, torch.normal, s, side)
     n = s.shape[0]
@@ -342,7 +445,19 @@ def torch_frames(seam: Seam, travel: ScalarLaw, torch: Torch, side: Side = "righ
 
 def torch_angles(rotation: np.ndarray, seam_frame: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Work angle, travel angle (push > 0) and rotation about the axis (rad, each (N,)) of torch frames
-    ``rotation`` (N, 3, 3) in seam frames ``seam_frame`` (N, 3, 3): the inverse of :func:`torch_frames`."""
+    ``rotation`` (N, 3, 3) in seam frames ``seam_frame`` (N, 3, 3): the inverse of :func:`torch_frames`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import LineSeam, ScalarLaw
+    >>> from serialdyn.motion.torch import AngleLaw, Torch, torch_angles, torch_frames
+    >>> torch = Torch(work=AngleLaw.constant(0.3), travel=AngleLaw.constant(-0.1), rotation=AngleLaw.constant(0.2))
+    >>> travel = ScalarLaw(np.array([0.02]), np.array([0.01]), np.array([0.0]))
+    >>> frames = torch_frames(LineSeam([0, 0, 0], [0.1, 0, 0]), travel, torch)
+    >>> [round(float(a[0]), 9) for a in torch_angles(frames.rotation, frames.seam_frame)]
+    [0.3, -0.1, 0.2]
+    """
     # F Rz(g) = Rz(-g) F (F turns by pi about x), so S^T R F = Rx(a) Ry(-t) Rz(-g), whose last column is
     # (-sin t, -sin a cos t, cos a cos t) and first row (cos t cos g, cos t sin g, -sin t).
     k = np.swapaxes(seam_frame, 1, 2) @ rotation @ FLIP
@@ -379,7 +494,18 @@ def _angle_law(t, key: str, what: str) -> AngleLaw:
 def torch_from_table(t, seam: Seam, default_normal) -> Torch:
     """A :class:`Torch` from a seam file's ``[torch]`` table ``t`` (a table of
     :mod:`serialdyn.motion.seamfile`, whose errors name the file and the line); ``default_normal``
-    is the surface normal when none is given (the opposite of the tool axis)."""
+    is the surface normal when none is given (the opposite of the tool axis).
+
+    Examples
+    --------
+    >>> from serialdyn.io import parse_toml
+    >>> from serialdyn.motion import LineSeam
+    >>> from serialdyn.motion.torch import torch_from_table
+    >>> table = parse_toml("[torch]\\nwork_angle = 0.785398\\nfree_rotation = true").root.subtable("torch")
+    >>> torch = torch_from_table(table, LineSeam([0, 0, 0], [0.1, 0, 0]), [0, 0, 1])
+    >>> torch.free_rotation, round(torch.work.values[0], 6), torch.travel.values
+    (True, 0.785398, (0.0,))
+    """
     t.check_keys(TORCH_KEYS)
     free = t.get("free_rotation", default=False)
     if not isinstance(free, bool):

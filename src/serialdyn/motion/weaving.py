@@ -36,10 +36,29 @@ from serialdyn.motion.timelaws import PaperLaw, TravelLaw, Variable
 
 
 class WeaveError(ValueError):
-    """A weave that cannot be built or applied; the message says which value and what was expected."""
+    """A weave that cannot be built or applied; the message says which value and what was expected.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import Weave, WeaveError
+    >>> try:
+    ...     Weave("sine", 0.002)
+    ... except WeaveError as exc:
+    ...     print(exc)
+    expected exactly one of frequency (1/s) and cycle (m of seam per cycle)
+    """
 
 
 class Pattern(StrEnum):
+    """The weaving patterns (see the module's description); ``triangular`` is another name for ``zigzag``.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import Pattern
+    >>> Pattern("raised-cosine") is Pattern.RAISED_COSINE, [p.value for p in Pattern][:3]
+    (True, ['raised-cosine', 'sine', 'zigzag'])
+    """
+
     RAISED_COSINE = "raised-cosine"
     SINE = "sine"
     ZIGZAG = "zigzag"
@@ -49,6 +68,16 @@ class Pattern(StrEnum):
 
 
 class WeaveMode(StrEnum):
+    """How a weave is applied: added to one joint (``joint``, the paper's swinging electrode) or as an
+    offset of the tool point in the weave frame (``geometric``).
+
+    Examples
+    --------
+    >>> from serialdyn.motion import WeaveMode
+    >>> WeaveMode("joint"), WeaveMode.GEOMETRIC.value
+    (<WeaveMode.JOINT: 'joint'>, 'geometric')
+    """
+
     JOINT = "joint"
     GEOMETRIC = "geometric"
 
@@ -113,6 +142,19 @@ class Weave:
         Time over which the amplitude grows from 0 at the start and falls to 0 at the end, s. The
         envelope ``10x^3 - 15x^4 + 6x^5`` has zero value, rate and acceleration at ``t = 0``, so the
         weave starts from rest (the paper's weave starts with ``d2phi/dt2 = phi* (2 pi nu)^2``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import ScalarLaw, Weave
+    >>> weave = Weave("zigzag", amplitude=0.002, cycle=0.004, smoothing=0.2)
+    >>> weave.width, weave.nominal_frequency(0.01)  # m, cycles/s at 10 mm/s
+    (0.004, 2.5)
+    >>> t = np.array([0.0, 0.1, 0.2])
+    >>> travel = ScalarLaw(0.01 * t, np.full(3, 0.01), np.zeros(3))
+    >>> along, across = weave.evaluate(t, travel, duration=1.0, speed=0.01)
+    >>> print(np.round(across.value * 1e3, 6))  # mm: centre, edge, centre
+    [0. 2. 0.]
     """
 
     pattern: Pattern
@@ -301,6 +343,17 @@ class WeldPath:
         Where the tracked point must be: the seam point plus the geometric offsets.
     joint_weave : ScalarLaw or None
         The weave to add to a joint (m or rad), or None.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import LineSeam, TravelLaw, Weave, weld_path
+    >>> seam = LineSeam([0, 0, 0], [0.1, 0, 0])
+    >>> path = weld_path(seam, TravelLaw(seam.length, 0.01), [0.0, 2.5, 5.0], Weave("sine", 0.002, frequency=0.1))
+    >>> print(np.round(path.tool.position * 1e3, 6) + 0.0)  # mm: the weave moves the tool along y = x cross z_tool
+    [[ 0.  0.  0.]
+     [25.  2.  0.]
+     [50.  0.  0.]]
     """
 
     t: np.ndarray
@@ -327,6 +380,18 @@ def weld_path(seam: Seam, law: TravelLaw | PaperLaw, t, weave: Weave | None = No
         \\dot p = p_w \\dot w,\\qquad \\ddot p = p_{ww} \\dot w^2 + p_w \\ddot w,
 
     and likewise for the weave frame, whose axes turn with the seam.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import EllipseSeam, PaperLaw, Weave, weld_path
+    >>> seam = EllipseSeam([0, 0.3, 1.0], [0, -0.2, 0], [0.1, 0, 0], 0.0, np.pi / 2)
+    >>> weave = Weave("raised-cosine", 0.02, frequency=0.5)
+    >>> path = weld_path(seam, PaperLaw(32.0), np.linspace(0.0, 8.0, 9), weave, mode="joint")
+    >>> print(np.round(path.seam.position[-1], 6))  # O3 at t = 8 s, m
+    [0.1 0.3 1. ]
+    >>> print(np.round(path.joint_weave.value[:3], 6))  # phi32 to add to the joint, rad
+    [0.   0.04 0.  ]
     """
     t = np.atleast_1d(np.asarray(t, dtype=float))
     lw = law.evaluate(t, side)
@@ -387,7 +452,17 @@ def weld_path(seam: Seam, law: TravelLaw | PaperLaw, t, weave: Weave | None = No
 
 def travel_times(seam: Seam, law: TravelLaw | PaperLaw, s_values) -> np.ndarray:
     """Times (s) at which the law reaches the arc lengths ``s_values`` (m): the first such time,
-    by bisection on the non-decreasing ``s(t)``."""
+    by bisection on the non-decreasing ``s(t)``.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import LineSeam, TravelLaw
+    >>> from serialdyn.motion.weaving import travel_times
+    >>> seam = LineSeam([0, 0, 0], [0.1, 0, 0])
+    >>> law = TravelLaw(seam.length, 0.01, ramp_time=1.0)
+    >>> print(travel_times(seam, law, [0.005, 0.05]).round(6))  # s: the end of the first ramp, then half way
+    [1.  5.5]
+    """
     s_values = np.atleast_1d(np.asarray(s_values, dtype=float))
     lo = np.zeros_like(s_values)
     hi = np.full_like(s_values, law.duration)
