@@ -33,6 +33,9 @@ WITH_EXAMPLES = (
     "serialdyn.diagnostics",
     "serialdyn.oracles",
     "serialdyn.figures.reduce",
+    "serialdyn.model",
+    "serialdyn.motion",
+    "serialdyn.motion.torch",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

@@ -49,13 +49,33 @@ STANDARD_GRAVITY = 9.81
 
 
 class ModelError(ValueError):
-    """A robot description that is not a valid serial chain; the message names the element."""
+    """A robot description that is not a valid serial chain; the message names the element.
+
+    Examples
+    --------
+    >>> from serialdyn.model import Body, ModelError
+    >>> try:
+    ...     Body("link", "revolute", mass=-1.0)
+    ... except ModelError as exc:
+    ...     print(exc)
+    body 'link': mass must be a finite number >= 0 kg, got -1.0
+    """
 
 
 class PointError(ModelError, KeyError):
     """A point name that the robot does not have; the message lists the names it has.
 
     A :class:`KeyError` too, so that ``robot.point(name)`` behaves as a lookup.
+
+    Examples
+    --------
+    >>> from serialdyn.model import PointError
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> try:
+    ...     ttr_robot().point("tool")
+    ... except PointError as exc:
+    ...     print(exc)
+    robot 'ttr' has no point 'tool'; expected one of C, G, O1..O3
     """
 
     def __str__(self) -> str:
@@ -63,6 +83,16 @@ class PointError(ModelError, KeyError):
 
 
 class JointType(StrEnum):
+    """The joints of a serial chain: a prismatic joint translates along, a revolute joint turns about,
+    the local z axis ``u3`` of its body's frame.
+
+    Examples
+    --------
+    >>> from serialdyn.model import JointType
+    >>> JointType("revolute") is JointType.REVOLUTE, [j.value for j in JointType]
+    (True, ['prismatic', 'revolute'])
+    """
+
     PRISMATIC = "prismatic"
     REVOLUTE = "revolute"
 
@@ -84,18 +114,47 @@ def _frozen_array(value, shape: tuple[int, ...], what: str, limit: float | None 
 
 
 def skew(u: np.ndarray) -> np.ndarray:
-    """The paper's ``u~``: the matrix with ``u~ v = u x v``."""
+    """The paper's ``u~``: the matrix with ``u~ v = u x v``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.model import skew
+    >>> u, v = np.array([1.0, 2.0, 3.0]), np.array([0.0, 1.0, 0.0])
+    >>> print(skew(u) @ v, np.cross(u, v))
+    [-3.  0.  1.] [-3.  0.  1.]
+    """
     return np.array([[0.0, -u[2], u[1]], [u[2], 0.0, -u[0]], [-u[1], u[0], 0.0]])
 
 
 def inertia_about_origin(mass: float, com, inertia_com) -> np.ndarray:
-    """Inertia about the frame origin from the inertia about the centre of mass (parallel axes)."""
+    """Inertia about the frame origin from the inertia about the centre of mass (parallel axes).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.model import inertia_about_origin
+    >>> rod = np.diag([1.0, 0.0, 1.0]) / 12  # a 1 m rod of 1 kg along y, about its centre, kg m^2
+    >>> print(inertia_about_origin(1.0, [0.0, -0.5, 0.0], rod).round(6))  # about its end: m l^2 / 3
+    [[0.333333 0.       0.      ]
+     [0.       0.       0.      ]
+     [0.       0.       0.333333]]
+    """
     c = np.asarray(com, dtype=float)
     return np.asarray(inertia_com, dtype=float) + mass * (c @ c * np.eye(3) - np.outer(c, c))
 
 
 def inertia_about_com(mass: float, com, inertia_origin) -> np.ndarray:
-    """Inertia about the centre of mass from the inertia about the frame origin."""
+    """Inertia about the centre of mass from the inertia about the frame origin.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.model import inertia_about_com
+    >>> end = np.diag([1.0, 0.0, 1.0]) / 3  # the rod of inertia_about_origin, about its end
+    >>> print(np.diag(inertia_about_com(1.0, [0.0, -0.5, 0.0], end)).round(6))
+    [0.083333 0.       0.083333]
+    """
     c = np.asarray(com, dtype=float)
     return np.asarray(inertia_origin, dtype=float) - mass * (c @ c * np.eye(3) - np.outer(c, c))
 
@@ -126,6 +185,19 @@ class Body:
         Joint stroke limits, in m or rad (infinite when unknown).
     dq_max, effort_max : float
         Rate limit (m/s or rad/s) and force or torque limit (N or N m), infinite when unknown.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.model import Body, JointType, inertia_about_origin
+    >>> rod = np.diag([1.0, 0.0, 1.0]) * 2.0 * 0.5**2 / 12  # 2 kg, 0.5 m along y, about its centre
+    >>> arm = Body("arm", JointType.REVOLUTE, offset=[0.0, 0.0, 0.1], mass=2.0, com=[0.0, -0.25, 0.0],
+    ...            inertia=inertia_about_origin(2.0, [0.0, -0.25, 0.0], rod), joint_name="phi32",
+    ...            q_min=-1.0, q_max=1.0)
+    >>> arm.joint.value, arm.joint_name, arm.mass
+    ('revolute', 'phi32', 2.0)
+    >>> print(np.diag(arm.inertia).round(6), np.diag(arm.inertia_com).round(6))  # about O_k and C, kg m^2
+    [0.166667 0.       0.166667] [0.041667 0.       0.041667]
     """
 
     name: str
@@ -192,6 +264,12 @@ def inertia_tolerance(mass: float, com, inertia_com) -> float:
 
     An exported inertia of all zeros but a product of 2.4e-35 kg m^2 on a 1.3 kg link is rounding,
     not a fault; a tolerance relative to a zero trace alone would call it one.
+
+    Examples
+    --------
+    >>> from serialdyn.model import inertia_tolerance
+    >>> float(f"{inertia_tolerance(1.3, [0.0, 0.0, 0.0], [[0.0] * 3] * 3):.6g}")  # 1e-9 of 1.3 kg (1 mm)^2
+    1.3e-15
     """
     c = np.asarray(com, dtype=float)
     size2 = max(float(c @ c), INERTIA_SIZE_FLOOR**2)
@@ -202,7 +280,17 @@ def inertia_tolerance(mass: float, com, inertia_com) -> float:
 def inertia_fault(mass: float, com, inertia_com) -> str | None:
     """What makes an inertia about the centre of mass non-physical, or None: asymmetry, a negative
     principal moment, or a violated triangle inequality (each moment <= the sum of the other two),
-    named as it is, beyond :func:`inertia_tolerance`."""
+    named as it is, beyond :func:`inertia_tolerance`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.model import inertia_fault
+    >>> inertia_fault(1.0, [0, 0, 0], np.diag([0.1, 0.1, 0.1])) is None
+    True
+    >>> print(inertia_fault(1.0, [0, 0, 0], np.diag([0.1, 0.1, 0.3])))  # doctest: +ELLIPSIS
+    principal moments ... 0.1, 0.1, 0.3 kg m^2 violate the triangle inequality 0.3 <= 0.1 + 0.1 (...)
+    """
     inertia_com = np.asarray(inertia_com, dtype=float)
     tol = inertia_tolerance(mass, com, inertia_com)
     asym = float(np.abs(inertia_com - inertia_com.T).max())
@@ -243,7 +331,15 @@ def _check_inertia(what: str, mass: float, com: np.ndarray, inertia: np.ndarray)
 
 @dataclass(frozen=True)
 class BodyPoint:
-    """A point fixed on a body: ``position`` is in frame ``body`` (0-based body index), in m."""
+    """A point fixed on a body: ``position`` is in frame ``body`` (0-based body index), in m.
+
+    Examples
+    --------
+    >>> from serialdyn.model import BodyPoint
+    >>> tip = BodyPoint("G", 2, [0.0, -0.5, 0.0])  # on body 3, in its frame, m
+    >>> tip.body, tip.position.tolist()
+    (2, [0.0, -0.5, 0.0])
+    """
 
     name: str
     body: int
@@ -271,6 +367,19 @@ class Robot:
     actuators : tuple of str
         Names of the actuator outputs, one per joint (the TTR robot's ``f10, f21, m32``); empty
         for the joint names. Read them through :attr:`actuator_names`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.model import Body, BodyPoint, Robot
+    >>> bodies = (Body("slide", "prismatic", mass=1.0, joint_name="x1"),
+    ...           Body("arm", "revolute", offset=[0.0, 0.0, 0.1], mass=0.5, com=[0.2, 0.0, 0.0],
+    ...                inertia=np.diag([0.0, 0.02, 0.02]), joint_name="phi2"))
+    >>> robot = Robot("two", bodies, points=(BodyPoint("tip", 1, [0.4, 0.0, 0.0]),), tip="tip")
+    >>> robot.n, robot.joint_names, robot.actuator_names, robot.tip_point.name
+    (2, ('x1', 'phi2'), ('x1', 'phi2'), 'tip')
+    >>> Robot("two", bodies, actuators=("f1", "m2")).actuator_names
+    ('f1', 'm2')
     """
 
     name: str
@@ -376,7 +485,16 @@ def find_point(robot: Robot, point: BodyPoint | str | None = None) -> BodyPoint:
 
 
 class JointUnits(NamedTuple):
-    """Units of a robot's joint variables and of its actuator outputs, one entry per joint."""
+    """Units of a robot's joint variables and of its actuator outputs, one entry per joint.
+
+    Examples
+    --------
+    >>> from serialdyn.model import joint_units
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> units = joint_units(ttr_robot())
+    >>> units.position, units.force, units.rate(1)
+    (('m', 'm', 'rad'), ('N', 'N', 'N m'), ('m/s', 'm/s', 'rad/s'))
+    """
 
     position: tuple[str, ...]
     """``m`` for a prismatic joint, ``rad`` for a revolute one."""
