@@ -36,6 +36,7 @@ WITH_EXAMPLES = (
     "serialdyn.model",
     "serialdyn.motion",
     "serialdyn.motion.torch",
+    "serialdyn.ik",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

@@ -69,6 +69,18 @@ class IKError(RuntimeError):
         Its index.
     partial : IKSolution or None
         The samples before it (None when the first sample failed).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.ik import IKError, NumericalIK, PointTarget
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> far = PointTarget(np.array([0.0]), np.array([[0.0, 0.2, 2.0]]), np.zeros((1, 3)), np.zeros((1, 3)))
+    >>> try:
+    ...     NumericalIK(ttr_robot(), "O3").solve(far)  # O3 stays at the height l1 = 1 m
+    ... except IKError as exc:
+    ...     print(exc.reason, exc.sample, exc.partial)
+    unreachable 0 None
     """
 
     def __init__(self, reason: str, message: str, t: float, point: np.ndarray, sample: int,
@@ -97,6 +109,18 @@ class PointTarget:
     angular_velocity, angular_acceleration : ndarray, shape (N, 3), or None
         ``omega`` (rad/s) and ``epsilon`` (rad/s^2) of that orientation in T0 (None: it is constant),
         for instance a torch frame turning with the seam (:func:`serialdyn.motion.torch.torch_frames`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.ik import PointTarget
+    >>> t = np.linspace(0.0, 1.0, 3)
+    >>> target = PointTarget(t, np.column_stack([0.1 * t, np.full(3, 0.2), np.ones(3)]),
+    ...                      np.tile([0.1, 0.0, 0.0], (3, 1)), np.zeros((3, 3)))
+    >>> target.slice(slice(1, 3)).position.tolist()
+    [[0.05, 0.2, 1.0], [0.1, 0.2, 1.0]]
+    >>> target.rates()[0].shape  # no orientation: omega and epsilon are zero
+    (3, 3)
     """
 
     t: np.ndarray
@@ -146,6 +170,20 @@ class IKSolution:
         Product of its singular values, ``sqrt(det(J J^T))`` when it has at most as many rows as
         columns (m^k for k positional rows).
     method : str
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.ik import NumericalIK, PointTarget
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> t = np.linspace(0.0, 1.0, 3)
+    >>> target = PointTarget(t, np.column_stack([0.1 * t, np.full(3, 0.2), np.ones(3)]),
+    ...                      np.tile([0.1, 0.0, 0.0], (3, 1)), np.zeros((3, 3)))
+    >>> solution = NumericalIK(ttr_robot(), "O3").solve(target)
+    >>> solution.point.name, solution.active, float(solution.residual.max()) < 1e-12
+    ('O3', (0, 1), True)
+    >>> print(solution.ratio, solution.manipulability)  # two orthogonal slides: perfectly conditioned
+    [1. 1. 1.] [1. 1. 1.]
     """
 
     motion: Motion
@@ -158,7 +196,16 @@ class IKSolution:
 
 
 def active_joints(robot: Robot, point: BodyPoint, orientation: bool) -> tuple[int, ...]:
-    """Joints that can move ``point`` (and its body's orientation when ``orientation``)."""
+    """Joints that can move ``point`` (and its body's orientation when ``orientation``).
+
+    Examples
+    --------
+    >>> from serialdyn.ik import active_joints
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot = ttr_robot()
+    >>> active_joints(robot, robot.point("O3"), False), active_joints(robot, robot.point("G"), False)
+    ((0, 1), (0, 1, 2))
+    """
     on_axis = not np.any(point.position[:2])
     out = []
     for j in range(point.body + 1):
@@ -170,7 +217,16 @@ def active_joints(robot: Robot, point: BodyPoint, orientation: bool) -> tuple[in
 
 
 def rotation_vector(r: np.ndarray) -> np.ndarray:
-    """The rotation vector (axis times angle, rad) of rotation matrices ``r`` (N, 3, 3)."""
+    """The rotation vector (axis times angle, rad) of rotation matrices ``r`` (N, 3, 3).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.ik import rotation_vector
+    >>> quarter_turn_z = np.array([[[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]])
+    >>> print(rotation_vector(quarter_turn_z).round(6))  # rad
+    [[0.       0.       1.570796]]
+    """
     v = 0.5 * np.stack([r[:, 2, 1] - r[:, 1, 2], r[:, 0, 2] - r[:, 2, 0], r[:, 1, 0] - r[:, 0, 1]], axis=-1)
     c = np.clip(0.5 * (np.trace(r, axis1=1, axis2=2) - 1.0), -1.0, 1.0)
     s = np.linalg.norm(v, axis=-1)
@@ -211,7 +267,25 @@ def _limit_violation(robot: Robot, q: np.ndarray, slack: float) -> tuple[int, in
 
 
 def check_limits(robot: Robot, motion: Motion, point: np.ndarray | None = None) -> None:
-    """Raise :class:`IKError` at the first sample where a joint leaves its stroke limits."""
+    """Raise :class:`IKError` at the first sample where a joint leaves its stroke limits.
+
+    Examples
+    --------
+    >>> import dataclasses
+    >>> import numpy as np
+    >>> from serialdyn.ik import IKError, check_limits
+    >>> from serialdyn.motion import Motion
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot = ttr_robot()
+    >>> bar = dataclasses.replace(robot.bodies[0], q_max=0.05)
+    >>> short = dataclasses.replace(robot, bodies=(bar, *robot.bodies[1:]))
+    >>> q = np.array([[0.0, 0.1, 0.0], [0.1, 0.1, 0.0]])
+    >>> try:
+    ...     check_limits(short, Motion(np.array([0.0, 1.0]), q, np.zeros((2, 3)), np.zeros((2, 3))))
+    ... except IKError as exc:
+    ...     print(exc)
+    t = 1 s: joint 'lambda10' reaches 0.1 m, beyond its upper limit 0.05 m
+    """
     found = _limit_violation(robot, motion.q, 0.0)
     if found is None:
         return
@@ -235,13 +309,24 @@ def redundancy_cost(robot: Robot, point: BodyPoint, q: np.ndarray, active: tuple
     its width), and the singular values of the point's 6-row Jacobian over the active joints: 0 at
     the middle of every range in a pose as far from singular as the arm allows, growing without bound
     towards a limit or a singular pose.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.ik import redundancy_cost
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot = ttr_robot()  # no joint limits: the cost is that of the conditioning alone
+    >>> q = np.array([[0.1, 0.2, 0.3], [0.1, 0.2, 1.2]])
+    >>> print(redundancy_cost(robot, robot.point("G"), q, (0, 1, 2)).round(6))
+    [0.143111 0.054943]
     """
     lo = np.array([robot.bodies[j].q_min for j in active])
     hi = np.array([robot.bodies[j].q_max for j in active])
     finite = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
-    x = q[:, list(active)]
+    x = q[:, list(active)][:, finite]
+    lo, hi = lo[finite], hi[finite]
     mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
-    limits = (((x[:, finite] - mid[finite]) / half[finite]) ** 2).sum(axis=1) / max(len(active), 1)
+    limits = (((x - mid) / half) ** 2).sum(axis=1) / max(len(active), 1)
     sv = np.linalg.svd(task_jacobian(robot, point, q, active, True), compute_uv=False)
     with np.errstate(divide="ignore"):
         return limits - np.log(sv[:, -1] / sv[:, 0])
@@ -250,7 +335,20 @@ def redundancy_cost(robot: Robot, point: BodyPoint, q: np.ndarray, active: tuple
 def task_jacobian(robot: Robot, point: BodyPoint, q: np.ndarray, active: tuple[int, ...],
                   orientation: bool) -> np.ndarray:
     """The task Jacobian over the active joints at configurations ``q`` (N, n): shape (N, 3 or 6, k),
-    rows ``[v_P; omega]`` in T0."""
+    rows ``[v_P; omega]`` in T0.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.ik import task_jacobian
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot = ttr_robot()
+    >>> jac = task_jacobian(robot, robot.point("G"), np.array([[0.1, 0.2, 0.3]]), (0, 1, 2), False)
+    >>> print(jac[0].round(6))  # dG/dq in T0: m/m, m/m, m/rad
+    [[ 1.        0.       -0.1433  ]
+     [ 0.        1.        0.      ]
+     [ 0.        0.        0.044328]]
+    """
     cols = [np.ascontiguousarray(c) for c in q.T[: point.body + 1]]
     zeros = [0] * len(cols)
     state = chain_state(robot.bodies[: point.body + 1], cols, zeros, zeros)
@@ -315,6 +413,22 @@ class NumericalIK:
 
     :meth:`solve` fixes the redundancy from the first sample of the path it is given; :meth:`at`
     then evaluates states of that same solution between samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.ik import NumericalIK, PointTarget
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> t = np.linspace(0.0, 1.0, 3)
+    >>> target = PointTarget(t, np.column_stack([0.1 * t, np.full(3, 0.2), np.ones(3)]),  # O3 along x0
+    ...                      np.tile([0.1, 0.0, 0.0], (3, 1)), np.zeros((3, 3)))
+    >>> motion = NumericalIK(ttr_robot(), "O3").solve(target).motion
+    >>> print(motion.q.round(9) + 0.0)  # lambda10, lambda21 (m), phi32 (rad): O3 = [lambda10, lambda21 + l2, l1]
+    [[0.   0.1  0.  ]
+     [0.05 0.1  0.  ]
+     [0.1  0.1  0.  ]]
+    >>> print(motion.dq[0].round(9) + 0.0)  # from the Jacobian, not differenced, m/s
+    [0.1 0.  0. ]
     """
 
     def __init__(self, robot: Robot, point=None, initial=None, orientation: bool = False,
@@ -703,7 +817,19 @@ class NumericalIK:
 
 
 def add_joint_weave(motion: Motion, joint: int, weave: ScalarLaw) -> Motion:
-    """``motion`` with ``weave`` (value, rate, acceleration over its samples) added to one joint."""
+    """``motion`` with ``weave`` (value, rate, acceleration over its samples) added to one joint.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.ik import add_joint_weave
+    >>> from serialdyn.motion import Motion, raised_cosine_weave
+    >>> t = np.array([0.0, 0.5, 1.0])
+    >>> still = Motion(t, np.zeros((3, 3)), np.zeros((3, 3)), np.zeros((3, 3)))
+    >>> woven = add_joint_weave(still, 2, raised_cosine_weave(t, 0.02, 0.5))  # phi32 swings
+    >>> print(woven.q[:, 2].round(6))
+    [0.   0.02 0.04]
+    """
     q, dq, ddq = motion.q.copy(), motion.dq.copy(), motion.ddq.copy()
     q[:, joint] += weave.value
     dq[:, joint] += weave.rate
