@@ -37,6 +37,7 @@ WITH_EXAMPLES = (
     "serialdyn.motion",
     "serialdyn.motion.torch",
     "serialdyn.ik",
+    "serialdyn.symbolic",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

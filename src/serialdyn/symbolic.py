@@ -67,7 +67,18 @@ offsets of the joints; components of gravity."""
 
 
 class SymbolError(ValueError):
-    """An unknown parameter name or symbol group; the message lists the valid ones."""
+    """An unknown parameter name or symbol group; the message lists the valid ones.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> from serialdyn.symbolic import SymbolError, symbolic_model
+    >>> try:
+    ...     symbolic_model(ttr_robot(), ["mass"])
+    ... except SymbolError as exc:
+    ...     print(str(exc)[:60])
+    unknown parameter or group 'mass'; valid: none, all, inertia
+    """
 
 
 @dataclass(frozen=True)
@@ -81,6 +92,14 @@ class Parameter:
         Its value in the numeric robot, SI units.
     unit : str
     meaning : str
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> from serialdyn.symbolic import symbolic_model
+    >>> m3 = symbolic_model(ttr_robot(), ["m3"]).parameters[0]
+    >>> m3.symbol, m3.value, m3.unit, m3.meaning
+    (m3, 1.5, 'kg', 'mass of body 3 (arm)')
     """
 
     symbol: sympy.Symbol
@@ -93,7 +112,16 @@ class Parameter:
 class SymbolicBody:
     """A body whose constants may be SymPy expressions; the attributes are those of
     :class:`serialdyn.model.Body` that the recursion reads (``rotation`` and ``inertia`` as
-    nested 3x3 tuples, ``offset`` and ``com`` as 3-tuples)."""
+    nested 3x3 tuples, ``offset`` and ``com`` as 3-tuples).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> from serialdyn.symbolic import symbolic_model
+    >>> arm = symbolic_model(ttr_robot(), "inertial").bodies[2]
+    >>> arm.name, arm.joint.value, arm.mass, arm.com
+    ('arm', 'revolute', m3, (0, c3y, 0))
+    """
 
     name: str
     joint: JointType
@@ -132,6 +160,20 @@ class SymbolicModel:
         Plain-text names of the joint symbols (``λ10'`` for the rate of lambda10).
     force_latex : tuple of str
         LaTeX of the force names; empty for the default (``f10`` -> ``f_{10}``, other names upright).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> from serialdyn.symbolic import symbolic_model
+    >>> model = symbolic_model(ttr_robot(), ["m2", "m3"])
+    >>> model.q, model.force_names
+    ((lambda10, lambda21, phi32), ('f10', 'f21', 'm32'))
+    >>> model.forces[1]  # eq. (20)-(21), N
+    ddlambda21*m2 + ddlambda21*m3
+    >>> model.point("G").position_0  # the electrode tip in T0, m
+    (lambda10 - 0.15*sin(phi32), lambda21 + 0.1, 1 - 0.15*cos(phi32))
+    >>> model.jacobian("G").shape
+    (6, 3)
     """
 
     name: str
@@ -326,6 +368,21 @@ def symbolic_model(robot: Robot, symbols: str | Iterable[str] = "none") -> Symbo
     Returns
     -------
     SymbolicModel
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.model import Body, Robot
+    >>> from serialdyn.symbolic import symbolic_model
+    >>> arm = Body("arm", "revolute", mass=2.0, com=[0.5, 0, 0], inertia=np.diag([0, 0.5, 0.5]), joint_name="phi")
+    >>> pendulum = Robot("pendulum", (arm,), gravity=[0, -9.81, 0])
+    >>> model = symbolic_model(pendulum, "all")
+    >>> [p.symbol for p in model.parameters], model.values()[model.parameters[0].symbol]
+    ([m1, c1x, I1yy, I1zz, g0y], 2.0)
+    >>> model.force_names, model.q  # the actuator is named as its joint: the joint's symbol steps aside
+    (('phi',), (q1,))
+    >>> model.forces[0]
+    I1zz*ddq1 - c1x*g0y*m1*cos(q1)
     """
     from serialdyn.resources import check_symbolic_size
 
@@ -367,8 +424,11 @@ def symbolic_model(robot: Robot, symbols: str | Iterable[str] = "none") -> Symbo
     points = {p.name: (p.body, tuple(_plain(x) for x in p.position)) for p in robot.points}
     tip = robot.tip_point
     points.setdefault(tip.name, (tip.body, tuple(_plain(x) for x in tip.position)))
-    # Q_{name}: the generalized force of each actuator, apart from the joint symbols whatever their names.
-    heads = tuple(f"Q_{{{_latex_text(f)}}}" for f in forces)
+    # An actuator named as a joint (a robot that names no actuators), or whose LaTeX is a joint symbol's,
+    # is written Q_{name}: the generalized force of that actuator, apart from the joint symbols.
+    joint_latex = {latex[s] for s in q}
+    heads = tuple(f"Q_{{{_latex_text(f)}}}" if f in robot.joint_names or _force_latex(f) in joint_latex
+                  else _force_latex(f) for f in forces)
     return SymbolicModel(robot.name, tuple(bodies), gravity, q, dq, ddq, robot.joint_names, forces,
                          tuple(params), points, latex, _joint_plain(names, q, dq, ddq), heads)
 
@@ -418,7 +478,17 @@ def _group_of(name: str) -> str:
 
 def choose_parameters(symbols: str | Iterable[str], table: Mapping[str, Any], groups: Sequence[str] = ()) -> list[str]:
     """The names of ``table`` that ``symbols`` selects (``"all"``, ``"none"``, group names or parameter
-    names), in the table's order; :class:`SymbolError` lists the valid ones for an unknown name."""
+    names), in the table's order; :class:`SymbolError` lists the valid ones for an unknown name.
+
+    Examples
+    --------
+    >>> from serialdyn.symbolic import choose_parameters
+    >>> table = {"m1": 2.0, "c1x": 0.5, "p1z": 0.1, "g0z": -9.81}
+    >>> choose_parameters(["geometric", "m1"], table, ("inertial", "geometric", "gravity"))
+    ['m1', 'p1z']
+    >>> choose_parameters("all", table)
+    ['m1', 'c1x', 'p1z', 'g0z']
+    """
     items = [symbols] if isinstance(symbols, str) else list(symbols)
     chosen: list[str] = []
     for item in items:
@@ -459,6 +529,20 @@ def table_model(name: str, bodies: Sequence[Any], gravity: Sequence[Any], force_
         Named body points: name -> (0-based body index, position in the body frame).
     latex_names : mapping
         LaTeX of the parameter symbols.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> import numpy as np
+    >>> import sympy
+    >>> from serialdyn.symbolic import Parameter, table_model
+    >>> m = sympy.Symbol("m")
+    >>> lift = SimpleNamespace(name="lift", joint="prismatic", rotation=np.eye(3), offset=(0, 0, 0), mass=m,
+    ...                        com=(0, 0, 0), inertia=np.zeros((3, 3)), joint_name="z")
+    >>> model = table_model("lift", [lift], [0, 0, -9.81], ["f"], [Parameter(m, 2.0, "kg", "mass")], {},
+    ...                     {m: "m"})
+    >>> model.force_names, model.q, model.forces  # a vertical slide, N
+    (('f',), (z,), (m*(ddz + 9.81),))
     """
     rows = tuple(SymbolicBody(b.name, JointType(b.joint), _matrix(b.rotation), _vector(b.offset), _plain(b.mass),
                               _vector(b.com), _matrix(b.inertia), b.joint_name) for b in bodies)
@@ -487,6 +571,15 @@ class MotionLaw:
         LaTeX for these symbols and for t.
     plain_names : dict
         Plain-text names of the symbols that need one (others use :func:`plain_name`).
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.symbolic import MotionLaw
+    >>> t, w = sympy.symbols("t w")
+    >>> law = MotionLaw(t, (sympy.sin(w * t),))
+    >>> law.dq, law.ddq
+    ((w*cos(t*w),), (-w**2*sin(t*w),))
     """
 
     t: sympy.Symbol
@@ -506,14 +599,35 @@ class MotionLaw:
 
 def exact_number(x: float):
     """A parameter value as an exact number when it is a short decimal (32 s, 0.5 1/s), so that
-    the printed motion reads as the paper's; otherwise the float itself."""
+    the printed motion reads as the paper's; otherwise the float itself.
+
+    Examples
+    --------
+    >>> import math
+    >>> from serialdyn.symbolic import exact_number
+    >>> exact_number(32.0), exact_number(0.5), exact_number(math.pi)
+    (32, 1/2, 3.141592653589793)
+    """
     f = float(x)
     r = sympy.nsimplify(f, rational=True)
     return r if float(r) == f and len(str(r)) <= 12 else f
 
 
 def along_motion(exprs: Sequence[sympy.Expr], model: SymbolicModel, law: MotionLaw) -> tuple[sympy.Expr, ...]:
-    """Substitute ``q(t)``, ``dq(t)``, ``ddq(t)`` of a motion law into expressions of the model."""
+    """Substitute ``q(t)``, ``dq(t)``, ``ddq(t)`` of a motion law into expressions of the model.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sympy
+    >>> from serialdyn.model import Body, Robot
+    >>> from serialdyn.symbolic import MotionLaw, along_motion, symbolic_model
+    >>> arm = Body("arm", "revolute", mass=2.0, com=[0.5, 0, 0], inertia=np.diag([0, 0.5, 0.5]), joint_name="phi")
+    >>> model = symbolic_model(Robot("pendulum", (arm,), gravity=[0, -9.81, 0]))
+    >>> t = sympy.Symbol("t")
+    >>> along_motion(model.forces, model, MotionLaw(t, (t**2 / 2,)))  # uniformly accelerated, N m
+    (9.81*cos(t**2/2) + 0.5,)
+    """
     if len(law.q) != model.n:
         raise ValueError(f"motion law has {len(law.q)} joint expressions, model {model.name!r} has {model.n} joints")
     subs = dict(zip(model.q, law.q, strict=True))
@@ -526,7 +640,16 @@ def along_motion(exprs: Sequence[sympy.Expr], model: SymbolicModel, law: MotionL
 
 def tree_ops(expr: sympy.Basic) -> int:
     """Operations of an expression counted on its tree (every use of a shared subexpression
-    counts), without walking the tree: shared subexpressions are counted once and weighted."""
+    counts), without walking the tree: shared subexpressions are counted once and weighted.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.symbolic import tree_ops
+    >>> x, y = sympy.symbols("x y")
+    >>> tree_ops(x * y + sympy.sin(x)), tree_ops((x * y)**2 + x * y)  # x*y counts at each use
+    (3, 5)
+    """
     memo: dict[int, int] = {}
 
     def size(e) -> int:
@@ -554,6 +677,14 @@ def simplify_force(expr: sympy.Expr, parameters: Iterable[sympy.Symbol], rates: 
     (for forms along a motion, where ``phi32(t)`` should stay recognisable). trigsimp is applied
     to factors of at most :data:`TRIGSIMP_MAX_OPS` operations, and not after ``deadline``
     (a ``time.perf_counter`` value).
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.symbolic import simplify_force
+    >>> m, phi, ddx = sympy.symbols("m phi ddx")
+    >>> simplify_force(m * ddx * sympy.sin(phi)**2 + m * ddx * sympy.cos(phi)**2 + 2 * m, [m])
+    m*(ddx + 2)
     """
     keys = set(parameters) or set(rates)
     expanded = sympy.expand(sympy.sympify(expr), deep=trig)
@@ -606,6 +737,16 @@ class ClosedForms:
         LaTeX of every symbol.
     plain_names : dict
         Plain-text names of the symbols that need one (others use :func:`plain_name`).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> from serialdyn.symbolic import model_forms, symbolic_model
+    >>> forms = model_forms(symbolic_model(ttr_robot(), ["m2", "m3"]))
+    >>> forms.names, forms.latex_heads, forms.simplified, forms.intermediates
+    (('f10', 'f21', 'm32'), ('f_{10}', 'f_{21}', 'm_{32}'), (True, True, True), ())
+    >>> forms.expressions[1]
+    ddlambda21*(m2 + m3)
     """
 
     names: tuple[str, ...]
@@ -624,7 +765,18 @@ def closed_forms(exprs: Sequence[sympy.Expr], names: Sequence[str], latex_heads:
                  trig: bool = True) -> ClosedForms:
     """Simplify each expression of at most ``max_ops`` operations while the time budget lasts,
     keeping the simplified form where it is shorter than the expression; show the others
-    through common subexpressions ``x_0, x_1, ...``."""
+    through common subexpressions ``x_0, x_1, ...``.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.symbolic import closed_forms
+    >>> m, x, ddx = sympy.symbols("m x ddx")
+    >>> forms = closed_forms([m * ddx + 2 * m * ddx + m * x, (x + 1)**40], ["f", "g"], ["f", "g"], [m], [ddx], {},
+    ...                      max_ops=50)
+    >>> forms.expressions[0], forms.simplified
+    (m*(3*ddx + x), (True, False))
+    """
     params = tuple(parameters)
     rates = tuple(rates)
     start = time.perf_counter()
@@ -671,7 +823,16 @@ def _latex_text(name: str) -> str:
 
 
 def model_forms(model: SymbolicModel, **kw) -> ClosedForms:
-    """Closed forms of the actuator forces of a model (eq. 20-21)."""
+    """Closed forms of the actuator forces of a model (eq. 20-21).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> from serialdyn.symbolic import model_forms, symbolic_model
+    >>> forms = model_forms(symbolic_model(ttr_robot()))  # numbers only: grouped as M(q) ddq + h(q, dq)
+    >>> forms.expressions[1], forms.expressions[2]
+    (4.0*ddlambda21, -0.1125*ddlambda10*cos(phi32) + 0.01125*ddphi32 + 1.103625*sin(phi32))
+    """
     return closed_forms(model.forces, model.force_names, model.force_heads,
                         [p.symbol for p in model.parameters if p.unit != "m/s^2"],
                         model.ddq + model.dq, model.latex_names, model.plain_names, **kw)
@@ -683,6 +844,15 @@ def motion_forms(model: SymbolicModel, law: MotionLaw, forms: ClosedForms | None
     ``forms`` are the model's closed forms (:func:`model_forms`); where they are fully simplified
     the motion is substituted into them, so that the result keeps their shape, otherwise into
     the raw recursion.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.symbolic import ttr_motion_law, ttr_symbolic_model
+    >>> from serialdyn.symbolic import model_forms, motion_forms
+    >>> model = ttr_symbolic_model()
+    >>> forms = motion_forms(model, ttr_motion_law(), model_forms(model))
+    >>> forms.names, forms.expressions[1]  # f21 along the paper's seam, N
+    (('f10(t)', 'f21(t)', 'm32(t)'), 8*pi**2*r*(m2 + m3)*cos(2*pi*t/T)/T**2)
     """
     base = forms.expressions if forms is not None and not forms.intermediates else model.forces
     exprs = along_motion(base, model, law)
@@ -699,7 +869,17 @@ def motion_forms(model: SymbolicModel, law: MotionLaw, forms: ClosedForms | None
 def canonical(expr: sympy.Expr) -> sympy.Expr:
     """``expr`` rebuilt with SymPy's automatic evaluation, the form ``sympy.sympify`` gives back
     when it reads the printed Python form (simplification may leave products such as
-    ``(x - 1)/50`` unevaluated; they print differently from their evaluated form)."""
+    ``(x - 1)/50`` unevaluated; they print differently from their evaluated form).
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.symbolic import canonical
+    >>> x = sympy.Symbol("x")
+    >>> unevaluated = sympy.Mul(sympy.Rational(1, 50), x - 1, evaluate=False)
+    >>> str(unevaluated), str(canonical(unevaluated))
+    ('(x - 1)/50', 'x/50 - 1/50')
+    """
     memo: dict[int, sympy.Basic] = {}
 
     def rebuild(e: sympy.Basic) -> sympy.Basic:
@@ -734,17 +914,44 @@ class _StrDigits(StrPrinter):
 
 
 def latex_of(expr: sympy.Expr, forms: ClosedForms, digits: int | None = None) -> str:
-    """LaTeX of a closed form with the model's notation, numbers to ``digits`` significant digits."""
+    """LaTeX of a closed form with the model's notation, numbers to ``digits`` significant digits.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> from serialdyn.symbolic import latex_of, model_forms, symbolic_model
+    >>> forms = model_forms(symbolic_model(ttr_robot(), ["m2", "m3"]))
+    >>> print(latex_of(forms.expressions[1], forms))
+    \\ddot{\\lambda}_{21} \\left(m_{2} + m_{3}\\right)
+    """
     return _LatexDigits(digits, forms.latex_names).doprint(canonical(expr))
 
 
 def python_of(expr: sympy.Expr, digits: int | None = None) -> str:
-    """A SymPy-readable form, numbers to ``digits`` significant digits."""
+    """A SymPy-readable form, numbers to ``digits`` significant digits.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.symbolic import python_of
+    >>> phi = sympy.Symbol("phi32")
+    >>> python_of(1.1036250001 * sympy.sin(phi), digits=4)
+    '1.104*sin(phi32)'
+    """
     return _StrDigits(digits).doprint(canonical(expr))
 
 
 def format_latex(sections: Sequence[tuple[str, ClosedForms]], digits: int | None = None) -> str:
-    """An ``align`` environment per section, one equation per line."""
+    """An ``align`` environment per section, one equation per line.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> from serialdyn.symbolic import format_latex, model_forms, symbolic_model
+    >>> forms = model_forms(symbolic_model(ttr_robot(), ["m2", "m3"]))
+    >>> print(format_latex([("TTR robot", forms)]).splitlines()[3])
+    f_{21} &= \\ddot{\\lambda}_{21} \\left(m_{2} + m_{3}\\right) \\\\
+    """
     lines = []
     for title, forms in sections:
         lines.append(f"% {title}")
@@ -759,7 +966,20 @@ def format_latex(sections: Sequence[tuple[str, ClosedForms]], digits: int | None
 
 def format_python(sections: Sequence[tuple[str, ClosedForms]], digits: int | None = None) -> str:
     """``name = expression`` lines that ``sympy.sympify`` reads back (names with ``(t)`` become
-    ``name_t``)."""
+    ``name_t``).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> from serialdyn.symbolic import format_python, model_forms, symbolic_model
+    >>> forms = model_forms(symbolic_model(ttr_robot()))
+    >>> print(format_python([("TTR robot", forms)], digits=4))
+    # TTR robot
+    f10 = 7.5*ddlambda10 - 0.1125*ddphi32*cos(phi32) + 0.1125*dphi32**2*sin(phi32)
+    f21 = 4.0*ddlambda21
+    m32 = -0.1125*ddlambda10*cos(phi32) + 0.01125*ddphi32 + 1.104*sin(phi32)
+    <BLANKLINE>
+    """
     lines = []
     for title, forms in sections:
         lines.append(f"# {title}")
@@ -773,7 +993,14 @@ _PLAIN_GREEK = {"lambda": "λ", "phi": "φ", "nu": "ν", "theta": "θ"}
 
 
 def plain_name(name: str) -> str:
-    """A symbol name with Greek letters spelled as such (``lambda10`` -> ``λ10``)."""
+    """A symbol name with Greek letters spelled as such (``lambda10`` -> ``λ10``).
+
+    Examples
+    --------
+    >>> from serialdyn.symbolic import plain_name
+    >>> plain_name("lambda10"), plain_name("phi32"), plain_name("m3")
+    ('λ10', 'φ32', 'm3')
+    """
     for word, letter in _PLAIN_GREEK.items():
         if name.startswith(word):
             return letter + name[len(word):]
@@ -788,7 +1015,16 @@ def _plain_names(forms: ClosedForms, expr: sympy.Expr) -> dict[sympy.Symbol, sym
 
 
 def plain_of(expr: sympy.Expr, forms: ClosedForms, digits: int | None = None) -> str:
-    """A one-line form with Greek letters and primes for time derivatives (``λ10''``)."""
+    """A one-line form with Greek letters and primes for time derivatives (``λ10''``).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> from serialdyn.symbolic import model_forms, plain_of, symbolic_model
+    >>> forms = model_forms(symbolic_model(ttr_robot()))
+    >>> plain_of(forms.expressions[2], forms, digits=4)
+    "-0.1125*λ10''*cos(φ32) + 0.01125*φ32'' + 1.104*sin(φ32)"
+    """
     expr = canonical(expr)
     return _StrDigits(digits).doprint(expr.xreplace(_plain_names(forms, expr)))
 
@@ -798,7 +1034,23 @@ def format_markdown(title: str, intro: str, parameter_rows: Sequence[Parameter],
                     sections: Sequence[tuple[str, str, ClosedForms]], digits: int | None = None,
                     latex_names: Mapping[sympy.Symbol, str] | None = None) -> str:
     """A Markdown page: the parameters, the joint variables, then one equation per actuator
-    (LaTeX display math and a plain one-line form), section by section."""
+    (LaTeX display math and a plain one-line form), section by section.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> from serialdyn.symbolic import format_markdown, model_forms, symbolic_model
+    >>> model = symbolic_model(ttr_robot(), ["m3"])
+    >>> forms = model_forms(model)
+    >>> page = format_markdown("TTR robot", "Its forces.", model.parameters, [], [("Forces", "", forms)], 6,
+    ...                        model.latex_names)
+    >>> print("\\n".join(page.splitlines()[4:9]))
+    ## Parameters
+    <BLANKLINE>
+    | symbol | meaning | value | unit |
+    | --- | --- | --- | --- |
+    | $m_{3}$ | mass of body 3 (arm) | 1.5 | kg |
+    """
     names = dict(latex_names or {})
     out = [f"# {title}", "", intro, ""]
     if parameter_rows:
