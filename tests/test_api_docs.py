@@ -38,6 +38,7 @@ WITH_EXAMPLES = (
     "serialdyn.motion.torch",
     "serialdyn.ik",
     "serialdyn.symbolic",
+    "serialdyn.codegen",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

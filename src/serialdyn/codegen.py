@@ -62,7 +62,14 @@ _HEADER = "# serialdyn generated kernel"
 
 
 class JitUnavailableError(ImportError):
-    """The numba backend was asked for but numba is not installed."""
+    """The numba backend was asked for but numba is not installed.
+
+    Examples
+    --------
+    >>> from serialdyn.codegen import JitUnavailableError
+    >>> issubclass(JitUnavailableError, ImportError)  # raised by backend="numba" without numba
+    True
+    """
 
 
 # --- operation counts ----------------------------------------------------------------------------
@@ -83,6 +90,13 @@ class OpCount:
         Calls of sin and cos.
     other : int
         Calls of other functions (sqrt, exp, ...).
+
+    Examples
+    --------
+    >>> from serialdyn.codegen import OpCount
+    >>> count = OpCount(additions=7, multiplications=15, trig=2)
+    >>> count.total
+    24
     """
 
     additions: int = 0
@@ -143,6 +157,13 @@ def recursion_op_count(robot: Robot) -> OpCount:
     ``virtual_powers_components`` evaluate them), counted on an instrumented scalar.
 
     The operations between constants of the robot (done once, not per sample) are not counted.
+
+    Examples
+    --------
+    >>> from serialdyn.codegen import recursion_op_count
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> recursion_op_count(ttr_robot())
+    OpCount(additions=19, multiplications=33, divisions=0, negations=16, trig=2, other=0)
     """
     tally: Counter = Counter()
 
@@ -161,7 +182,17 @@ def recursion_op_count(robot: Robot) -> OpCount:
 
 @dataclass(frozen=True)
 class Argument:
-    """An input array of a kernel: ``symbols`` are its columns (one symbol: an array (N,))."""
+    """An input array of a kernel: ``symbols`` are its columns (one symbol: an array (N,)).
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument
+    >>> q = Argument("q", sympy.symbols("q1 q2"))
+    >>> t = Argument("t", (sympy.Symbol("t"),), vector=False)
+    >>> q.width, t.width, t.vector
+    (2, 1, False)
+    """
 
     name: str
     symbols: tuple[sympy.Symbol, ...]
@@ -174,7 +205,17 @@ class Argument:
 
 @dataclass(frozen=True)
 class ScalarProgram:
-    """Straight-line code: ``assignments`` in order, then one expression per output column."""
+    """Straight-line code: ``assignments`` in order, then one expression per output column.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, scalar_program
+    >>> x, y = sympy.symbols("x y")
+    >>> program = scalar_program([sympy.sin(x) * y + sympy.sin(x), sympy.sin(x)**2], [Argument("v", (x, y))])
+    >>> program.assignments, program.outputs  # sin(x) once
+    (((_cse0, sin(x)),), (_cse0*y + _cse0, _cse0**2))
+    """
 
     arguments: tuple[Argument, ...]
     assignments: tuple[tuple[sympy.Symbol, sympy.Expr], ...]
@@ -186,6 +227,18 @@ def scalar_program(outputs: Sequence[Any], arguments: Sequence[Argument]) -> Sca
 
     Numbers are not distributed over sums, so that the program keeps the factored shape of the
     recursion rather than its expansion.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, scalar_program
+    >>> x, y = sympy.symbols("x y")
+    >>> len(scalar_program([sympy.cos(x) * y, sympy.cos(x) + y], [Argument("v", (x, y))]).assignments)
+    1
+    >>> scalar_program([x * y], [Argument("v", (x,))])
+    Traceback (most recent call last):
+    ...
+    ValueError: the outputs depend on y, which are not among the kernel's inputs
     """
     outs = [sympy.sympify(e) for e in outputs]
     with distribute(False):
@@ -342,7 +395,17 @@ def _last_uses(program: ScalarProgram) -> dict[int, list[sympy.Symbol]]:
 
 
 def program_op_count(program: ScalarProgram) -> OpCount:
-    """Operations per sample of the generated code, as printed."""
+    """Operations per sample of the generated code, as printed.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, program_op_count, scalar_program
+    >>> x, y = sympy.symbols("x y")
+    >>> program = scalar_program([sympy.sin(x) * y + sympy.sin(x), sympy.sin(x)**2], [Argument("v", (x, y))])
+    >>> program_op_count(program)  # one sine, shared
+    OpCount(additions=1, multiplications=2, divisions=0, negations=0, trig=1, other=0)
+    """
     printer = _Printer(_code_names(program, False), "np", False)
     for _, e in program.assignments:
         printer(e)
@@ -354,7 +417,23 @@ def program_op_count(program: ScalarProgram) -> OpCount:
 
 def numpy_source(program: ScalarProgram) -> str:
     """``evaluate(*arrays, out)``: vectorised over a chunk of samples. Vector arguments come
-    joint-major, shape (width, N); scalar arguments (N,); ``out`` has shape (N, outputs)."""
+    joint-major, shape (width, N); scalar arguments (N,); ``out`` has shape (N, outputs).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, numpy_source, scalar_program
+    >>> x, y = sympy.symbols("x y")
+    >>> source = numpy_source(scalar_program([x * y, x + y], [Argument("v", (x, y))]))
+    >>> namespace = {}
+    >>> exec(source, namespace)
+    >>> out = np.empty((2, 2))
+    >>> namespace["evaluate"](np.array([[1.0, 3.0], [2.0, 4.0]]), out)  # v joint-major: (width, N)
+    >>> print(out)
+    [[ 2.  3.]
+     [12.  7.]]
+    """
     names = _code_names(program, False)
     printer = _Printer(names, "np", False)
     args = ", ".join(a.name for a in program.arguments)
@@ -457,6 +536,15 @@ def numba_source(program: ScalarProgram) -> str:
     vector inputs are transposed to rows, and it is a function of its own (the same loop written
     in the body of the ``prange`` loop is not vectorised, with numba 0.68). Sines and cosines come
     in pairs from :func:`~serialdyn._fasttrig.sincos_in_range`, without branches.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, numba_source, scalar_program
+    >>> x, y = sympy.symbols("x y")
+    >>> source = numba_source(scalar_program([sympy.sin(x) * y], [Argument("v", (x, y))]))
+    >>> "def evaluate(v, out):" in source, "numba.prange" in source, "sincos_in_range" in source
+    (True, True, True)
     """
     args = ", ".join(a.name for a in program.arguments)
     first = program.arguments[0].name
@@ -486,7 +574,18 @@ def numba_source(program: ScalarProgram) -> str:
 # --- cache --------------------------------------------------------------------------------------
 
 def cache_dir(path: str | os.PathLike | None = None) -> Path:
-    """The kernel cache: ``path``, else ``$SERIALDYN_CACHE``, else ``~/.cache/serialdyn``."""
+    """The kernel cache: ``path``, else ``$SERIALDYN_CACHE``, else ``~/.cache/serialdyn``.
+
+    Examples
+    --------
+    >>> import os
+    >>> from serialdyn.codegen import CACHE_ENV, cache_dir
+    >>> cache_dir("kernels").name, CACHE_ENV
+    ('kernels', 'SERIALDYN_CACHE')
+    >>> cache_dir() == (cache_dir(os.environ[CACHE_ENV]) if CACHE_ENV in os.environ
+    ...                 else cache_dir(os.path.expanduser("~/.cache/serialdyn")))
+    True
+    """
     if path is not None:
         return Path(path)
     env = os.environ.get(CACHE_ENV)
@@ -565,6 +664,24 @@ class Kernel:
         ``"cache"`` or ``"generated"``.
     reason : str
         Why it was generated (``"not cached"``, ``"checksum mismatch ..."``), empty when cached.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, expression_kernel
+    >>> cache = tempfile.TemporaryDirectory()
+    >>> x, y = sympy.symbols("x y")
+    >>> kernel = expression_kernel("demo", [x * y, x + y], [Argument("v", (x, y))], directory=cache.name)
+    >>> kernel.origin, kernel.reason, kernel.arguments, kernel.outputs
+    ('generated', 'not cached', (('v', 2),), 2)
+    >>> print(kernel(np.array([[1.0, 2.0], [3.0, 4.0]])))  # (N, width) in, (N, outputs) out
+    [[ 2.  3.]
+     [12.  7.]]
+    >>> expression_kernel("demo", [x * y, x + y], [Argument("v", (x, y))], directory=cache.name).origin
+    'cache'
+    >>> cache.cleanup()
     """
 
     name: str
@@ -703,6 +820,22 @@ def expression_kernel(name: str, outputs: Sequence[Any], arguments: Sequence[Arg
     arguments : sequence of Argument
         ``Argument("q", (q1, q2, q3))`` for an input (N, 3); ``Argument("t", (t,), vector=False)``
         for an input (N,).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, expression_kernel
+    >>> cache = tempfile.TemporaryDirectory()
+    >>> t, w = sympy.symbols("t w")
+    >>> kernel = expression_kernel("swing", [0.02 * (1 - sympy.cos(sympy.pi * t))], [Argument("t", (t,), vector=False)],
+    ...                            directory=cache.name)
+    >>> print(kernel(np.array([0.0, 0.5, 1.0])).round(6))  # the paper's weave, rad
+    [[0.  ]
+     [0.02]
+     [0.04]]
+    >>> cache.cleanup()
     """
     outs = tuple(sympy.sympify(e) for e in outputs)
     args = tuple(arguments)
@@ -717,7 +850,16 @@ def expression_kernel(name: str, outputs: Sequence[Any], arguments: Sequence[Arg
 
 def robot_description(robot: Robot) -> dict:
     """Everything numeric that the inverse dynamics of ``robot`` depends on, exactly (floats
-    as their shortest round-trip repr)."""
+    as their shortest round-trip repr).
+
+    Examples
+    --------
+    >>> from serialdyn.codegen import robot_description
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> description = robot_description(ttr_robot())
+    >>> description["gravity"], [b["joint"] for b in description["bodies"]], description["bodies"][2]["mass"]
+    ([0.0, 0.0, -9.81], ['prismatic', 'prismatic', 'revolute'], 1.5)
+    """
     def arr(x):
         return np.asarray(x, dtype=float).tolist()
 
@@ -733,7 +875,18 @@ def _safe_name(name: str) -> str:
 
 
 def inverse_dynamics_program(robot: Robot) -> ScalarProgram:
-    """The actuator forces of eq. (20)-(21) of ``robot`` as a scalar program of (q, dq, ddq)."""
+    """The actuator forces of eq. (20)-(21) of ``robot`` as a scalar program of (q, dq, ddq).
+
+    Examples
+    --------
+    >>> from serialdyn.codegen import inverse_dynamics_program, program_op_count
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> program = inverse_dynamics_program(ttr_robot())
+    >>> [a.name for a in program.arguments], len(program.outputs)
+    (['q', 'dq', 'ddq'], 3)
+    >>> program_op_count(program)
+    OpCount(additions=7, multiplications=15, divisions=0, negations=0, trig=2, other=0)
+    """
     from serialdyn.symbolic import symbolic_model
 
     model = symbolic_model(robot, symbols="none")
@@ -746,6 +899,18 @@ def inverse_dynamics_kernel(robot: Robot, directory: str | os.PathLike | None = 
 
     The key is computed from :func:`robot_description` alone, so a cached kernel loads without
     any symbolic work.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from serialdyn.codegen import inverse_dynamics_kernel
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> cache = tempfile.TemporaryDirectory()
+    >>> kernel = inverse_dynamics_kernel(ttr_robot(), cache.name)
+    >>> motion = ttr_motion(samples=5)
+    >>> print(kernel(motion.q, motion.dq, motion.ddq)[0].round(6))  # f10, f21 (N), m32 (N m) at t = 0
+    [-0.022207  0.030843  0.002221]
+    >>> cache.cleanup()
     """
     return _invdyn_kernel(robot, directory, load=True)
 
@@ -759,7 +924,21 @@ def _invdyn_kernel(robot: Robot, directory, load: bool) -> Kernel:
 def cached_inverse_dynamics_kernel(robot: Robot, backend: str = "numba",
                                    directory: str | os.PathLike | None = None) -> Kernel | None:
     """The generated inverse-dynamics kernel of ``robot`` if its ``backend`` variant is in the
-    cache, else None; nothing is generated."""
+    cache, else None; nothing is generated.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from serialdyn.codegen import cached_inverse_dynamics_kernel, inverse_dynamics_kernel
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> cache = tempfile.TemporaryDirectory()
+    >>> cached_inverse_dynamics_kernel(ttr_robot(), "numpy", cache.name) is None  # nothing generated
+    True
+    >>> _ = inverse_dynamics_kernel(ttr_robot(), cache.name)
+    >>> cached_inverse_dynamics_kernel(ttr_robot(), "numpy", cache.name).origin
+    'cache'
+    >>> cache.cleanup()
+    """
     kernel = _invdyn_kernel(robot, directory, load=False)
     path = kernel.numba_path if backend == "numba" else kernel.numpy_path
     return kernel if _check_file(path, kernel.key) is None else None
@@ -783,6 +962,22 @@ def generated_inverse_dynamics(robot: Robot, motion: Motion, backend: str = "num
     -------
     JointForces
         ``Q`` of shape (N, n), in N or N m.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from serialdyn.codegen import generated_inverse_dynamics
+    >>> from serialdyn.dynamics import virtual_powers
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> cache = tempfile.TemporaryDirectory()
+    >>> robot, motion = ttr_robot(), ttr_motion(samples=5)
+    >>> forces = generated_inverse_dynamics(robot, motion, directory=cache.name)
+    >>> forces.method, forces.Q.shape
+    ('generated', (5, 3))
+    >>> bool(np.allclose(forces.Q, virtual_powers(robot, motion).Q, rtol=1e-12, atol=1e-15))  # the recursion's
+    True
+    >>> cache.cleanup()
     """
     motion.require_joints(robot)
     kernel = inverse_dynamics_kernel(robot, directory)
