@@ -14,10 +14,11 @@ from serialdyn.diagnostics import (
     continuity,
     joint_limits,
     manipulability,
+    weld_events,
 )
 from serialdyn.model import Body, JointType, Robot
 from serialdyn.motion import Motion
-from serialdyn.motion.seamfile import parse_weld
+from serialdyn.motion.seamfile import load_weld, parse_weld
 from serialdyn.robots.ttr import TTRParameters
 from serialdyn.weld import weld
 from tests.helpers import RTOL_ROUNDING
@@ -169,3 +170,14 @@ def test_results_are_frozen():
     report = continuity((Event(0.0, "start", "start"),), [])
     with pytest.raises(dataclasses.FrozenInstanceError):
         report.rtol = 1.0
+
+
+@pytest.mark.parametrize("name", ["line_zigzag", "corner", "paper"])
+def test_weld_events_take_the_weave_of_a_seam_file_as_loaded(name):
+    spec = load_weld(name)
+    from_spec = weld_events(spec.seam, spec.law, spec.weave)
+    assert from_spec == weld_events(spec.seam, spec.law, spec.weave.weave)
+    times = [e.t for e in from_spec]
+    assert times == sorted(times) and times[0] == 0.0 and times[-1] == pytest.approx(spec.law.duration)
+    if spec.weave.weave.pattern.value != "raised-cosine":
+        assert any(e.kind == "weave" for e in from_spec), "a zigzag or trapezoid has edges"

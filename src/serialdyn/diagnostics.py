@@ -352,15 +352,37 @@ def weld_events(seam, law, weave=None) -> tuple[Event, ...]:
     the time law's breakpoints (ramps, dwells), the seam's joins, the weave's edges and the ends of
     its amplitude ramps.
 
+    Parameters
+    ----------
+    seam : Seam
+        The seam (its joins become events).
+    law : TimeLaw
+        The time law along the seam (its duration and breakpoints).
+    weave : Weave or WeaveSpec, optional
+        The weave, bare or as a seam file gives it (``load_weld(...).weave``, whose ``.weave`` is
+        the bare one); None for a weld without weave.
+
+    Returns
+    -------
+    tuple of Event
+        Sorted by time ``t`` (s), from 0 to ``law.duration``.
+
     Examples
     --------
     >>> from serialdyn.motion import load_weld
     >>> spec = load_weld("examples/seams/ttr_line.toml")
     >>> [event.kind for event in weld_events(spec.seam, spec.law)]
     ['start', 'time law', 'time law', 'end']
+    >>> zigzag = load_weld("line_zigzag")
+    >>> [(round(e.t, 3), e.kind) for e in weld_events(zigzag.seam, zigzag.law, zigzag.weave)][:4]
+    [(0.0, 'start'), (0.1, 'weave'), (0.167, 'weave'), (0.2, 'time law')]
     """
+    from serialdyn.motion.seamfile import WeaveSpec
     from serialdyn.motion.timelaws import TravelLaw
     from serialdyn.motion.weaving import travel_times
+
+    if isinstance(weave, WeaveSpec):
+        weave = weave.weave
 
     duration = law.duration
     found: list[tuple[float, str, str]] = [(0.0, "start (from rest)", "start"), (duration, "end (to rest)", "end")]
