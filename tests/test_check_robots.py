@@ -34,3 +34,20 @@ def test_check_passes(robot, options, mujoco, capsys):
     # Lagrange is derived for chains of up to 6 joints; Panda has 7 and is reported as not evaluated.
     assert ("virtual-powers  lagrange" in out) is (robot != PANDA)
     assert ("virtual-powers  mujoco" in out) is mujoco
+
+
+def test_the_library_check_takes_a_robot_name_as_the_command_does(tmp_path, monkeypatch):
+    from serialdyn.checks import check
+    from serialdyn.io import DescriptionError
+    from serialdyn.robots.ttr import ttr_robot
+
+    monkeypatch.chdir(tmp_path)
+    by_name = check("ttr", samples=10, seed=3)
+    by_model = check(ttr_robot(), samples=10, seed=3)
+    assert by_name.ok and by_name.robot.name == by_model.robot.name == "ttr"
+    assert by_name.comparisons == by_model.comparisons, "the same robot, the same random states"
+    puma = check("puma560", samples=10)
+    assert puma.ok and puma.robot.n == 6
+    assert check(EXAMPLES / "robots" / "puma560.toml", samples=10).comparisons == puma.comparisons
+    with pytest.raises(DescriptionError, match="not a file and not a robot name"):
+        check("no_such_robot")

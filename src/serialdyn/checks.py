@@ -12,6 +12,7 @@ from __future__ import annotations
 import importlib
 import itertools
 import math
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -306,12 +307,14 @@ class CheckReport:
         return {"disagreement": fig}
 
 
-def check(robot: Robot, samples: int = DEFAULT_SAMPLES, seed: int = 0) -> CheckReport:
+def check(robot: Robot | str | os.PathLike, samples: int = DEFAULT_SAMPLES, seed: int = 0) -> CheckReport:
     """Every inverse-dynamics method and installed engine on ``samples`` random states, compared.
 
     Parameters
     ----------
-    robot : Robot
+    robot : Robot, str or path
+        A robot, or what ``serialdyn check ROBOT`` takes: a description file or a robot name
+        (``"ttr"``, ``"puma560"``, ``"ur5"``; see :func:`serialdyn.io.load_robot`).
     samples : int
         Number of random states (at least 1).
     seed : int
@@ -330,9 +333,15 @@ def check(robot: Robot, samples: int = DEFAULT_SAMPLES, seed: int = 0) -> CheckR
     >>> report = check(ttr_robot(), samples=20)
     >>> report.ok, report.sources[:2]
     (True, ('virtual-powers', 'newton-euler'))
+    >>> check("puma560", samples=5).robot.n
+    6
     """
     if samples < 1:
         raise ValueError(f"samples must be at least 1, got {samples}")
+    if not isinstance(robot, Robot):
+        from serialdyn.io import load_robot
+
+        robot = load_robot(robot)
     comparisons, skipped = evaluate(robot, random_states(robot, samples, seed))
     return CheckReport(robot, samples, seed, tuple(comparisons), tuple(skipped))
 
