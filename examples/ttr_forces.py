@@ -5,7 +5,7 @@ Run: python examples/ttr_forces.py
 
 import numpy as np
 
-from serialdyn import kinematics, point_jacobian_0, singularities, virtual_powers
+from serialdyn import body_kinematics, point_jacobian_0, singularities, virtual_powers
 from serialdyn.robots.ttr import TTRParameters, ttr_closed_form_forces, ttr_motion, ttr_robot
 from serialdyn.sizing import actuator_sizing
 
@@ -21,7 +21,7 @@ for name, peak, rms in zip(forces.actuator_names, sizing.peak, sizing.rms, stric
 closed = ttr_closed_form_forces(params, motion).Q
 print("largest difference to the closed form:", np.abs(forces.Q - closed).max())
 
-kin = kinematics(robot, motion)  # a_k0, origins, omega, epsilon, v, gamma of each body
+kin = body_kinematics(robot, motion)  # a_k0, origins, omega, epsilon, v, gamma of each body
 print("O3 at the end of the weld [m]:", kin.origin_0[-1, 2])
 
 sing = singularities(point_jacobian_0(robot, motion, "G")[:, :3], motion.t)

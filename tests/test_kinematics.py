@@ -122,3 +122,21 @@ def test_ttr_velocities_and_accelerations_match_eq_11_to_14():
 def test_motion_with_wrong_joint_count_is_rejected():
     with pytest.raises(ValueError, match="motion has 2 joint columns, robot 'ttr' has 3 joints"):
         kinematics(ttr_robot(), SineMotion(np.random.default_rng(0), 2).motion(T))
+
+
+def test_the_kinematics_module_imports_as_a_module_and_the_call_stays_public():
+    import importlib
+    import inspect
+    import pkgutil
+
+    import serialdyn
+    import serialdyn.kinematics as K
+
+    assert inspect.ismodule(K) and K.kinematics is kinematics
+    assert serialdyn.body_kinematics is kinematics and "body_kinematics" in serialdyn.__all__
+    robot, motion = ttr_robot(), ttr_motion(samples=5)
+    np.testing.assert_array_equal(serialdyn.body_kinematics(robot, motion).omega, K.kinematics(robot, motion).omega)
+    shadowed = [info.name for info in pkgutil.iter_modules(serialdyn.__path__)
+                if info.name != "__main__" and hasattr(serialdyn, info.name)
+                and getattr(serialdyn, info.name) is not importlib.import_module(f"serialdyn.{info.name}")]
+    assert not shadowed, f"names of serialdyn that hide its modules: {shadowed}"
