@@ -32,6 +32,44 @@ def test_shipped_files_are_the_examples():
     assert (ROOT / "examples" / "robots").resolve() == data.path("robots", "puma560").parent.resolve()
     assert (ROOT / "examples" / "ttr.toml").resolve() == data.path("robots", "ttr").resolve()
     assert {"paper", "ttr_line", "line_zigzag", "corner", "arc_circular", "spline_sine"} <= set(data.names("seams"))
+    for kind in ("scenarios", "studies"):
+        assert (ROOT / "examples" / kind).resolve() == data.path(kind, data.names(kind)[0]).parent.resolve()
+    assert data.names("scenarios") == ("ttr_disturbed",)
+    assert data.names("studies") == ("ttr_weave_frequency", "ur5_placement")
+
+
+def test_scenarios_and_studies_load_by_name_from_any_directory(tmp_path, monkeypatch):
+    from serialdyn.control import load_scenario
+    from serialdyn.studies import StudyError, load_study
+    from serialdyn.studies.run import make_context
+
+    shipped = data.path("scenarios", "ttr_disturbed")
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "ttr_disturbed").mkdir()  # an output folder of that name does not hide the scenario
+    scenario = load_scenario("ttr_disturbed")
+    assert repr(scenario) == repr(load_scenario(shipped)) == repr(load_scenario("ttr_disturbed.toml"))
+    assert scenario.seed == 7 and scenario.payload == 0.5, "the values of the shipped file"
+    with pytest.raises(DescriptionError) as info:
+        load_scenario("no_such")
+    assert str(info.value) == "no_such: no such file and no scenario of that name; scenarios: ttr_disturbed"
+
+    study = load_study("ttr_weave_frequency")
+    assert study.source == load_study(data.path("studies", "ttr_weave_frequency")).source
+    assert [v.name for v in study.variables] == ["weave.frequency", "ttr.m3"]
+    with pytest.raises(StudyError, match="no study of that name; studies: ttr_weave_frequency, ur5_placement"):
+        load_study("no_such")
+    by_name = make_context("ttr", "ttr_line", "ttr_weave_frequency")
+    by_path = make_context("ttr", data.path("seams", "ttr_line"), data.path("studies", "ttr_weave_frequency"))
+    assert by_name.seam_text == by_path.seam_text and by_name.study.source == by_path.study.source
+
+
+def test_track_and_sweep_take_the_shipped_names_on_the_command_line(tmp_path, monkeypatch):
+    from serialdyn.cli import build_parser
+    from serialdyn.commands.track import scenario_from_args
+
+    monkeypatch.chdir(tmp_path)
+    args = build_parser().parse_args(["track", "ttr", "--seam", "paper", "--scenario", "ttr_disturbed"])
+    assert scenario_from_args(args).title.startswith("TTR: torch payload")
 
 
 def test_seams_load_by_name_from_any_directory(tmp_path, monkeypatch):
@@ -92,7 +130,8 @@ def test_the_wheel_installs_into_a_fresh_venv_and_runs_from_another_directory(tm
         metadata = next(zf.read(n).decode() for n in files if n.endswith(".dist-info/METADATA"))
     assert any(n.endswith(".dist-info/licenses/LICENSE") for n in files), sorted(files)
     for name in ("serialdyn/data/seams/paper.toml", "serialdyn/data/robots/puma560.toml",
-                 "serialdyn/data/robots/ttr.toml"):
+                 "serialdyn/data/robots/ttr.toml", "serialdyn/data/scenarios/ttr_disturbed.toml",
+                 "serialdyn/data/studies/ttr_weave_frequency.toml", "serialdyn/data/studies/ur5_placement.toml"):
         assert name in files, name
     for line in ("License-Expression: BSD-3-Clause", "Classifier: Programming Language :: Python :: 3",
                  "Provides-Extra: oracles", "Requires-Dist: pin>=3.0; extra == \"oracles\""):

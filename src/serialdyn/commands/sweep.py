@@ -26,8 +26,10 @@ def register(sub: argparse._SubParsersAction) -> None:
         "table, the best variants, a Pareto front, maps and the weld of the best variant into DIR.",
     )
     add_robot_arguments(p)
-    p.add_argument("--seam", type=Path, required=True, metavar="SEAM.toml", help="the seam file")
-    p.add_argument("--study", type=Path, required=True, metavar="STUDY.toml", help="the study file")
+    p.add_argument("--seam", type=Path, required=True, metavar="SEAM.toml",
+                   help="the seam file, or the name of a shipped seam (ttr_line)")
+    p.add_argument("--study", type=Path, required=True, metavar="STUDY.toml",
+                   help="the study file, or the name of a shipped study (ttr_weave_frequency, ur5_placement)")
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
                    help=f"output folder (default {DEFAULT_OUT})")
     c = p.add_argument_group("where it runs")

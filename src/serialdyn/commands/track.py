@@ -33,7 +33,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_robot_arguments(p)
     p.add_argument("--seam", type=Path, required=True, metavar="SEAM.toml", help="the seam file (docs/welding.md)")
     p.add_argument("--scenario", type=Path, metavar="FILE.toml",
-                   help="disturbances, sensors, controller and plant (docs/control.md); options below override it")
+                   help="disturbances, sensors, controller and plant (docs/control.md), a file or the name of a "
+                        "shipped scenario (ttr_disturbed); options below override it")
     p.add_argument("--controller", choices=[k.value for k in ControllerKind], help="joint controller")
     p.add_argument("--rate", type=float, metavar="HZ", help="control rate (default 1000)")
     p.add_argument("--wn", type=float, metavar="RAD_S", help="designed natural frequency of the joint loop")

@@ -296,8 +296,15 @@ def parse_scenario(source: Document, base: Scenario = DEFAULT) -> Scenario:
 
 def load_scenario(path: str | Path, base: Scenario = DEFAULT) -> Scenario:
     """A scenario from a TOML file (``docs/control.md``); raises :class:`DescriptionError` naming the
-    file, the line and the key of anything wrong."""
-    path = Path(path)
+    file, the line and the key of anything wrong. A bare name (``"ttr_disturbed"``) that is no file
+    is a scenario shipped with serialdyn (:func:`serialdyn.data.names`)."""
+    from serialdyn import data
+
+    found = data.find("scenarios", path)
+    if found is None:
+        raise DescriptionError(f"no such file and no scenario of that name; scenarios: "
+                               f"{', '.join(data.names('scenarios'))}", file=path)
+    path = found
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:

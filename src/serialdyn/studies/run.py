@@ -105,7 +105,8 @@ def fingerprint(ctx: Context, values: list[dict]) -> str:
 def make_context(robot: Robot | str, seam: str | Path, study: Study | str | Path) -> Context:
     """The context of a study: ``robot`` a :class:`Robot`, a description for
     :func:`serialdyn.io.load_robot`, or :class:`serialdyn.robots.ttr.TTRParameters` (the TTR robot,
-    whose parameters ``ttr.*`` variables may change); ``seam`` a seam file."""
+    whose parameters ``ttr.*`` variables may change); ``seam`` a seam file or the name of a shipped
+    seam (``"ttr_line"``); ``study`` a :class:`Study`, a study file or the name of a shipped study."""
     from serialdyn.io import load_robot
     from serialdyn.robots.ttr import TTRParameters, ttr_robot
 
@@ -118,9 +119,9 @@ def make_context(robot: Robot | str, seam: str | Path, study: Study | str | Path
         robot = load_robot(robot)
     if not isinstance(study, Study):
         study = load_study(study)
-    seam = Path(seam)
-    from serialdyn.motion.seamfile import SeamFileError
+    from serialdyn.motion.seamfile import SeamFileError, seam_file
 
+    seam = seam_file(seam)
     try:
         text = seam.read_text(encoding="utf-8")
     except FileNotFoundError:

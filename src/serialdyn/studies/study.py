@@ -543,8 +543,15 @@ def _check_exclusive(reader: _Reader, variables: tuple[Variable, ...]) -> None:
 
 
 def load_study(path: str | Path) -> Study:
-    """A study from a study file (see :func:`parse_study`)."""
-    path = Path(path)
+    """A study from a study file (see :func:`parse_study`), or from a study shipped with serialdyn by
+    its name (``"ttr_weave_frequency"``, see :func:`serialdyn.data.names`) when no such file exists."""
+    from serialdyn import data
+
+    found = data.find("studies", path)
+    if found is None:
+        raise StudyError(f"no such study file and no study of that name; studies: "
+                         f"{', '.join(data.names('studies'))}", file=path)
+    path = found
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
