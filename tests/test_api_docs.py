@@ -33,6 +33,10 @@ WITH_EXAMPLES = (
     "serialdyn.diagnostics",
     "serialdyn.oracles",
     "serialdyn.figures.reduce",
+    "serialdyn.tolerance",
+    "serialdyn.progress",
+    "serialdyn.resources",
+    "serialdyn.streaming",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

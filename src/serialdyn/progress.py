@@ -21,13 +21,27 @@ _quiet = False
 
 
 def set_quiet(quiet: bool = True) -> None:
-    """Silence (or allow again) every progress bar and wait message of this process."""
+    """Silence (or allow again) every progress bar and wait message of this process.
+
+    Examples
+    --------
+    >>> set_quiet()
+    >>> enabled()
+    False
+    >>> set_quiet(False)
+    """
     global _quiet
     _quiet = quiet
 
 
 def enabled() -> bool:
-    """Whether progress is shown: standard error is a terminal and nothing silenced it."""
+    """Whether progress is shown: standard error is a terminal and nothing silenced it.
+
+    Examples
+    --------
+    >>> enabled()  # standard error is no terminal under the doctests
+    False
+    """
     if _quiet or os.environ.get("SERIALDYN_QUIET", "") not in ("", "0"):
         return False
     stream = sys.stderr
@@ -47,6 +61,16 @@ def bar(total: int, what: str, unit: str = "sample") -> Iterator:
     """A progress bar of ``total`` steps: ``with bar(n, "forces") as b: ... b.update(k)``.
 
     ``update`` may be called from several threads.
+
+    Examples
+    --------
+    >>> done = 0
+    >>> with bar(3, "forces") as progress:
+    ...     for step in range(3):
+    ...         done += 1
+    ...         progress.update()
+    >>> done
+    3
     """
     if not enabled():
         yield _Silent()
@@ -73,6 +97,13 @@ def waiting(what: str) -> Iterator[None]:
     """Say ``what`` is being done if it takes longer than :data:`DELAY`, and how long it took.
 
     For work without steps to count (generating or compiling a kernel).
+
+    Examples
+    --------
+    >>> with waiting("generating the kernel"):
+    ...     total = sum(range(10))
+    >>> total
+    45
     """
     if not enabled():
         yield

@@ -24,11 +24,32 @@ grow past what SymPy handles in minutes and end in its recursion limit near 200 
 
 class ResourceError(ValueError):
     """A run too large for the machine or the method (memory, joints of a symbolic derivation);
-    the message says what reduces it or what to use instead."""
+    the message says what reduces it or what to use instead.
+
+    Examples
+    --------
+    >>> try:
+    ...     check_memory(10**9, 6, "--samples", available=2**30)
+    ... except ResourceError as exc:
+    ...     print(str(exc).split(";")[0])
+    1e+09 time samples need about 6.52 TB of memory, but 1 GB are available
+    """
 
 
 def check_symbolic_size(robot, what: str = "the symbolic derivation") -> None:
-    """Refuse, at once, a chain longer than :data:`SYMBOLIC_MAX_JOINTS` for ``what``."""
+    """Refuse, at once, a chain longer than :data:`SYMBOLIC_MAX_JOINTS` for ``what``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.robots.random import random_chain
+    >>> check_symbolic_size(random_chain(np.random.default_rng(0), 6))
+    >>> try:
+    ...     check_symbolic_size(random_chain(np.random.default_rng(0), 40), "opcount")
+    ... except ResourceError as exc:
+    ...     print(str(exc).split(";")[1].strip())
+    opcount is limited to 32 joints (the numeric methods virtual-powers and newton-euler have no limit)
+    """
     if robot.n > SYMBOLIC_MAX_JOINTS:
         raise ResourceError(
             f"robot {robot.name!r} has {robot.n} joints; {what} is limited to {SYMBOLIC_MAX_JOINTS} joints "
@@ -36,7 +57,14 @@ def check_symbolic_size(robot, what: str = "the symbolic derivation") -> None:
 
 
 def available_memory() -> int | None:
-    """Bytes the system can give without swapping (``MemAvailable``), or None where unknown."""
+    """Bytes the system can give without swapping (``MemAvailable``), or None where unknown.
+
+    Examples
+    --------
+    >>> available = available_memory()
+    >>> available is None or available > 0
+    True
+    """
     try:
         with open("/proc/meminfo", encoding="ascii") as fh:
             for line in fh:
@@ -51,7 +79,13 @@ def available_memory() -> int | None:
 
 
 def run_memory(samples: int, joints: int) -> int:
-    """Estimated peak bytes of a run over ``samples`` time samples of a ``joints``-joint robot."""
+    """Estimated peak bytes of a run over ``samples`` time samples of a ``joints``-joint robot.
+
+    Examples
+    --------
+    >>> run_memory(1000, 3)  # bytes: 1000 samples x (1024 + 3 x 1024)
+    4096000
+    """
     return int(samples) * (BYTES_PER_SAMPLE + BYTES_PER_SAMPLE_JOINT * max(int(joints), 1))
 
 
@@ -67,6 +101,15 @@ def check_memory(samples: int, joints: int, reduce: str, available: int | None =
     """Raise ResourceError when ``samples`` samples of ``joints`` joints do not fit in memory.
 
     ``reduce`` names what lowers the number of samples (e.g. ``--samples``), for the message.
+
+    Examples
+    --------
+    >>> check_memory(1000, 3, "--samples", available=2**30)  # 4 MB fit in 1 GiB: no error
+    >>> try:
+    ...     check_memory(10**7, 3, "--samples", available=2**30)
+    ... except ResourceError as exc:
+    ...     print(str(exc).split("; ")[1])
+    reduce --samples (at most about 2.62e+05 samples fit)
     """
     available = available_memory() if available is None else available
     need = run_memory(samples, joints)

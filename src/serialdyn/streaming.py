@@ -75,6 +75,21 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
     -------
     JointForces
         ``Q`` of shape (N, n), N or N m; ``method`` names the method that ran.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.dynamics import inverse_dynamics
+    >>> from serialdyn.robots.ttr import ttr_motion_at, ttr_robot
+    >>> robot, t = ttr_robot(), np.linspace(0.0, 8.0, 801)
+    >>> from serialdyn.robots.ttr import TTRParameters
+    >>> def motion_at(t_chunk):
+    ...     return ttr_motion_at(TTRParameters(), t_chunk)
+    >>> streamed = stream_inverse_dynamics(robot, motion_at, t, method="virtual-powers", chunk=100)
+    >>> streamed.Q.shape
+    (801, 3)
+    >>> bool(np.allclose(streamed.Q, inverse_dynamics(robot, motion_at(t), "virtual-powers").Q))
+    True
     """
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.shape[0] < 1:

@@ -39,6 +39,13 @@ class RobotScales:
         Size of the bias forces, N m (and N): ``M max|dq|^2 + m |g| L``.
     Q : float
         Size of the actuator forces, N m (and N): ``h + M max|ddq|``.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> scales = robot_scales(ttr_robot())
+    >>> round(scales.mass, 2), round(scales.M, 2)
+    (7.5, 83.11)
     """
 
     mass: float
@@ -54,6 +61,15 @@ def robot_scales(robot: Robot, dq: np.ndarray | None = None, ddq: np.ndarray | N
     """The scales of ``robot`` for rates ``dq`` and accelerations ``ddq`` (any shape, time first).
 
     ``stroke`` (m) stands for a prismatic joint's travel where its limits are not given.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> at_rest = robot_scales(ttr_robot())
+    >>> moving = robot_scales(ttr_robot(), dq=np.array([[0.1, 0.2, 1.0]]), ddq=np.array([[0.0, 0.0, 2.0]]))
+    >>> round(at_rest.h, 1), round(moving.h, 1), round(moving.Q, 1)  # N m: gravity, + rates, + accelerations
+    (233.6, 316.7, 482.9)
     """
     mass = sum(b.mass for b in robot.bodies)
     inertia = sum(float(np.trace(b.inertia_com)) for b in robot.bodies)
