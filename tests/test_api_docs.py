@@ -37,6 +37,9 @@ WITH_EXAMPLES = (
     "serialdyn.progress",
     "serialdyn.resources",
     "serialdyn.streaming",
+    "serialdyn.io",
+    "serialdyn.io.output",
+    "serialdyn.io.tables",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

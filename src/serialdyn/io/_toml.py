@@ -142,7 +142,18 @@ class TomlLines:
 
 
 def read_toml(path: str | os.PathLike, error_type: type[InputError] = DescriptionError) -> Document:
-    """Read and parse a TOML file; a missing, unreadable or malformed file raises ``error_type``."""
+    """Read and parse a TOML file; a missing, unreadable or malformed file raises ``error_type``.
+
+    Examples
+    --------
+    >>> doc = read_toml("examples/seams/paper.toml")
+    >>> doc.data["seam"]["type"], doc.lines.line(("seam", "type"))
+    ('ellipse', 12)
+    >>> read_toml("no_such.toml")
+    Traceback (most recent call last):
+        ...
+    serialdyn.io.errors.DescriptionError: no_such.toml: no such file
+    """
     text_path = os.fspath(path)
     try:
         text = Path(text_path).read_text(encoding="utf-8-sig")
@@ -157,7 +168,18 @@ def read_toml(path: str | os.PathLike, error_type: type[InputError] = Descriptio
 
 def parse_toml(text: str, source: str | os.PathLike = "<text>",
                error_type: type[InputError] = DescriptionError) -> Document:
-    """Parse TOML text; errors name ``source`` as the file."""
+    """Parse TOML text; errors name ``source`` as the file.
+
+    Examples
+    --------
+    >>> doc = parse_toml("[arm]\\nmass = 1.5\\n", "arm.toml")
+    >>> doc.table("arm").number("mass", "the mass, kg", minimum=0.0)
+    1.5
+    >>> parse_toml("[arm\\n", "arm.toml")
+    Traceback (most recent call last):
+        ...
+    serialdyn.io.errors.DescriptionError: arm.toml:1: invalid TOML: Expected ']' at the end of a table declaration
+    """
     return Document(source, text, error_type)
 
 
@@ -173,6 +195,14 @@ class Document:
     lines : TomlLines
     error_type : type
         The :class:`~serialdyn.io.errors.InputError` subclass raised for this file.
+
+    Examples
+    --------
+    >>> doc = Document("cell.toml", 'title = "cell"\\n[[body]]\\nmass = 2.0\\n[[body]]\\nmass = "heavy"\\n')
+    >>> [table.element for table in doc.tables("body", "body")]
+    ['body 1', 'body 2']
+    >>> print(doc.error(("body", 1, "mass"), "body 2", "mass: expected a number"))
+    cell.toml:5: body 2: mass: expected a number
     """
 
     def __init__(self, path: str | os.PathLike, text: str, error_type: type[InputError] = DescriptionError):
@@ -219,6 +249,18 @@ class Table:
     :meth:`finish` rejects the keys nobody asked for, :meth:`check_keys` the keys not in a list.
     :meth:`override` replaces a value by one from elsewhere (a command-line option), whose errors
     then name that origin instead of the file.
+
+    Examples
+    --------
+    >>> table = parse_toml("speed = 0.02\\nstart = [0.1, 0.0, 0.2]\\n", "seam.toml").root
+    >>> table.number("speed", "the travel speed, m/s", minimum=0.0, strict=True)
+    0.02
+    >>> table.vec3("start")
+    array([0.1, 0. , 0.2])
+    >>> table.number("end", "the end, m")
+    Traceback (most recent call last):
+        ...
+    serialdyn.io.errors.DescriptionError: seam.toml: missing key 'end': expected the end, m
     """
 
     def __init__(self, source: Document, data: Any, path: Path_, element: str | None):

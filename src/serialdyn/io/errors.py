@@ -25,6 +25,14 @@ class InputError(ValueError):
     what : str
         What is wrong and what was expected (after the key, when there is one: ``mass: expected a
         number, got the string 'heavy'``).
+
+    Examples
+    --------
+    >>> err = InputError("mass: expected a number, got 'heavy'", file="arm.toml", line=3, element="body 2")
+    >>> print(err)
+    arm.toml:3: body 2: mass: expected a number, got 'heavy'
+    >>> err.file, err.line, isinstance(err, ValueError)
+    ('arm.toml', 3, True)
     """
 
     def __init__(self, what: str, *, file: str | os.PathLike | None = None, line: int | None = None,

@@ -56,11 +56,33 @@ _replaced: set[str] = set()
 
 
 class OutputError(OSError):
-    """The output folder or file cannot be written; nothing was written."""
+    """The output folder or file cannot be written; nothing was written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> foreign = Path(tempfile.mkdtemp()) / "notes"
+    >>> foreign.mkdir()
+    >>> _ = (foreign / "mine.txt").write_text("not serialdyn's")
+    >>> try:
+    ...     write_folder(foreign, {"a.csv": b"t\\n0\\n"})
+    ... except OutputError as exc:
+    ...     print(str(exc).split(": ", 1)[1].split(";")[0])
+    the folder is not empty and was not written by serialdyn (no .serialdyn file)
+    """
 
 
 def csv_bytes(columns: Sequence[str], data: np.ndarray) -> bytes:
-    """A CSV table with a header row; ``data`` has shape (N, len(columns)), time first."""
+    """A CSV table with a header row; ``data`` has shape (N, len(columns)), time first.
+
+    Examples
+    --------
+    >>> print(csv_bytes(["t [s]", "f10 [N]"], [[0.0, 1.5], [0.01, 1.25]]).decode(), end="")
+    t [s],f10 [N]
+    0.0,1.5
+    0.01,1.25
+    """
     from serialdyn.io.tables import table_bytes
 
     data = np.asarray(data, dtype=float)
@@ -74,6 +96,15 @@ def output_path(text: str) -> Path:
     """The ``--out`` argument: a path that names a folder or file other than the current one.
 
     Raises ValueError (argparse turns it into a usage error) for an empty value, ``.`` or ``..``.
+
+    Examples
+    --------
+    >>> output_path("out/ttr")
+    PosixPath('out/ttr')
+    >>> output_path("..")
+    Traceback (most recent call last):
+        ...
+    ValueError: '..' names the current or a parent folder, which cannot be replaced
     """
     if not text.strip():
         raise ValueError("empty")
@@ -87,12 +118,35 @@ output_path.__name__ = "path"  # argparse prints "invalid path value: ..."
 
 
 def was_replaced(path: Path | str) -> bool:
-    """Whether this process has already swapped its new result into ``path``."""
+    """Whether this process has already swapped its new result into ``path``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> out = Path(tempfile.mkdtemp()) / "run"
+    >>> was_replaced(out)
+    False
+    >>> _ = write_folder(out, {"summary.md": b"# run\\n"})
+    >>> was_replaced(out)
+    True
+    """
     return os.path.abspath(os.fspath(path)) in _replaced
 
 
 def check_writable(out_dir: Path) -> None:
-    """Fail early, before any work, if ``out_dir`` cannot be created, written, or replaced."""
+    """Fail early, before any work, if ``out_dir`` cannot be created, written, or replaced.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> check_writable(Path(tempfile.mkdtemp()) / "new" / "out")  # may be created: no error
+    >>> check_writable(Path("."))
+    Traceback (most recent call last):
+        ...
+    serialdyn.io.output.OutputError: .: the current or a parent folder cannot be replaced; name a new folder
+    """
     out_dir = Path(out_dir)
     if out_dir.name in ("", ".", ".."):
         raise OutputError(f"{out_dir}: the current or a parent folder cannot be replaced; name a new folder")
@@ -280,6 +334,16 @@ def recover(target: Path) -> None:
     A two-rename swap killed between its renames left no ``target`` but ``.NAME.old-XXXX``, the
     complete old result: it is renamed back. Every other leftover (staging folders, old results
     already replaced, temporary files) is removed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> base = Path(tempfile.mkdtemp())
+    >>> (base / ".run.staging-0000").mkdir()  # what a killed run left
+    >>> recover(base / "run")
+    >>> sorted(p.name for p in base.iterdir())
+    []
     """
     leftovers = _leftovers(target)
     if not target.exists() and not target.is_symlink():
@@ -310,7 +374,17 @@ def _write(path: Path, content: bytes) -> None:
 
 def claim_folder(out_dir: Path) -> None:
     """Create ``out_dir`` with its marker, or check that an existing one is serialdyn's, before a
-    command streams files into it (a sweep's dataset) that a later :func:`write_folder` keeps."""
+    command streams files into it (a sweep's dataset) that a later :func:`write_folder` keeps.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> out = Path(tempfile.mkdtemp()) / "sweep"
+    >>> claim_folder(out)
+    >>> sorted(p.name for p in out.iterdir())
+    ['.serialdyn']
+    """
     out_dir = Path(out_dir)
     check_writable(out_dir)
     try:
@@ -344,6 +418,17 @@ def write_folder(out_dir: Path, files: Mapping[str, bytes], keep: Sequence[str] 
     sweep's streamed dataset). Returns the paths of the files written (the marker :data:`MARKER` is
     added and not listed). Raises OutputError, leaving ``out_dir`` as it was, when it cannot be
     written or is a folder serialdyn did not write.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> out = Path(tempfile.mkdtemp()) / "run"
+    >>> [p.name for p in write_folder(out, {"a.csv": b"t\\n0\\n", "summary.md": b"# run\\n"})]
+    ['a.csv', 'summary.md']
+    >>> _ = write_folder(out, {"b.csv": b"t\\n1\\n"})  # the next run replaces the folder whole
+    >>> sorted(p.name for p in out.iterdir())
+    ['.serialdyn', 'b.csv']
     """
     out_dir = Path(out_dir)
     for name in (*files, *keep):
@@ -416,7 +501,13 @@ def _swap(staging: Path, target: Path) -> None:
 def serialdyn_table(head: bytes) -> bool:
     """Whether an existing file, by its first bytes, is one serialdyn may replace: empty, a CSV table
     whose first column is the time ``t`` (as every table serialdyn writes), or a Parquet or npz table
-    (``--format``)."""
+    (``--format``).
+
+    Examples
+    --------
+    >>> serialdyn_table(b"t [s],f10 [N]\\n0,1\\n"), serialdyn_table(b"my notes")
+    (True, False)
+    """
     return not head.strip() or head.startswith((b"t,", b"t [s],", b"PAR1", b"PK\x03\x04"))
 
 
@@ -426,6 +517,15 @@ def write_file(path: Path, content: bytes, *, replaces: Callable[[bytes], bool] 
     ``replaces``, when given, is asked about the first 4 KiB of an existing file: an existing file
     it does not accept (one serialdyn did not write) is left alone and OutputError raised. The same
     lock as for folders keeps concurrent runs apart, and temporary files of killed runs are removed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> path = Path(tempfile.mkdtemp()) / "forces.csv"
+    >>> write_file(path, b"t [s],f10 [N]\\n0,1\\n", replaces=serialdyn_table)
+    >>> path.read_text().splitlines()[0]
+    't [s],f10 [N]'
     """
     path = Path(path)
     if path.name in ("", ".", ".."):

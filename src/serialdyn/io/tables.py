@@ -42,7 +42,16 @@ decimals too): importing pyarrow would take longer than the table (a few tenths 
 
 
 class TableError(ValueError):
-    """A table whose columns do not fit together, or an unknown format."""
+    """A table whose columns do not fit together, or an unknown format.
+
+    Examples
+    --------
+    >>> try:
+    ...     table_bytes(["t", "f10"], [[0.0, 0.1], [1.0]])
+    ... except TableError as exc:
+    ...     print(exc)
+    table: every column must be an array (N,) of one length; got t (2,), f10 (1,)
+    """
 
 
 def _columns(names: Sequence[str], columns: Sequence[np.ndarray], units: Sequence[str] | None) -> list[np.ndarray]:
@@ -61,7 +70,17 @@ def _columns(names: Sequence[str], columns: Sequence[np.ndarray], units: Sequenc
 
 
 def check_format(fmt: str) -> str:
-    """``fmt`` if it is one of :data:`FORMATS`, else a :class:`TableError` naming them."""
+    """``fmt`` if it is one of :data:`FORMATS`, else a :class:`TableError` naming them.
+
+    Examples
+    --------
+    >>> check_format("parquet")
+    'parquet'
+    >>> check_format("xlsx")
+    Traceback (most recent call last):
+        ...
+    serialdyn.io.tables.TableError: unknown table format 'xlsx'; expected one of csv, parquet, npz
+    """
     if fmt not in FORMATS:
         raise TableError(f"unknown table format {fmt!r}; expected one of {', '.join(FORMATS)}")
     return fmt
@@ -69,7 +88,15 @@ def check_format(fmt: str) -> str:
 
 def table_bytes(names: Sequence[str], columns: Sequence[np.ndarray], fmt: str = "csv",
                 units: Sequence[str] | None = None, chunk: int = TABLE_CHUNK, threads: int | None = None) -> bytes:
-    """The table of :func:`write_table` as bytes, for an output folder written all at once."""
+    """The table of :func:`write_table` as bytes, for an output folder written all at once.
+
+    Examples
+    --------
+    >>> print(table_bytes(["t [s]", "m32 [N m]"], [[0.0, 0.5], [0.25, -0.125]]).decode(), end="")
+    t [s],m32 [N m]
+    0.0,0.25
+    0.5,-0.125
+    """
     sink = io.BytesIO()
     _write(sink, names, columns, fmt, units, chunk, threads)
     return sink.getvalue()
@@ -98,6 +125,16 @@ def write_table(path: str | os.PathLike, names: Sequence[str], columns: Sequence
     Returns
     -------
     Path
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> path = Path(tempfile.mkdtemp()) / "forces.npz"
+    >>> write_table(path, ["t", "f10"], [[0.0, 0.5], [1.5, 2.5]], "npz", units=["s", "N"]).name
+    'forces.npz'
+    >>> read_table(path)["f10"]
+    array([1.5, 2.5])
     """
     path = Path(path)
     with open(path, "wb") as fh:
@@ -178,7 +215,16 @@ def _csv_name(name: str) -> str:
 
 
 def read_table(path: str | os.PathLike) -> dict[str, np.ndarray]:
-    """The columns of a table written by :func:`write_table`, by name (format from the suffix)."""
+    """The columns of a table written by :func:`write_table`, by name (format from the suffix).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> path = write_table(Path(tempfile.mkdtemp()) / "q.csv", ["t", "q1"], [[0.0, 0.1], [0.0, 0.25]])
+    >>> {name: column.tolist() for name, column in read_table(path).items()}
+    {'t': [0.0, 0.1], 'q1': [0.0, 0.25]}
+    """
     path = Path(path)
     fmt = check_format(path.suffix.lstrip("."))
     if fmt == "npz":
