@@ -40,6 +40,8 @@ WITH_EXAMPLES = (
     "serialdyn.io",
     "serialdyn.io.output",
     "serialdyn.io.tables",
+    "serialdyn.robots",
+    "serialdyn.robots.ttr",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

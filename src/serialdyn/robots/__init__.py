@@ -40,6 +40,13 @@ class RobotData:
         The link that ends the chain by default (``--tip`` replaces it).
     lock : mapping of str to float
         Joints held by default (rad or m; ``--lock`` replaces them): a gripper's fingers.
+
+    Examples
+    --------
+    >>> EXAMPLE_ROBOT_DATA["panda"].tip, sorted(EXAMPLE_ROBOT_DATA["panda"].lock)
+    ('panda_hand_tcp', ['panda_finger_joint1', 'panda_finger_joint2'])
+    >>> RobotData("ur_description/urdf/ur5_robot.urdf", tip="tool0").lock
+    {}
     """
 
     urdf: str
@@ -60,7 +67,14 @@ EXAMPLE_ROBOT_DATA: dict[str, RobotData] = {
 
 def example_robot_data_file(relative: str) -> Path | None:
     """A file of ``example-robot-data`` (relative to its ``robots/`` folder), or None when the package
-    is not installed. The wheel installs its ``share/`` folder under a ``cmeel.prefix`` on sys.path."""
+    is not installed. The wheel installs its ``share/`` folder under a ``cmeel.prefix`` on sys.path.
+
+    Examples
+    --------
+    >>> path = example_robot_data_file(EXAMPLE_ROBOT_DATA["ur5"].urdf)
+    >>> path is None or path.name == "ur5_robot.urdf"  # None without example-robot-data
+    True
+    """
     for entry in sys.path:
         parts = Path(entry).parts
         if "cmeel.prefix" in parts:
@@ -72,7 +86,13 @@ def example_robot_data_file(relative: str) -> Path | None:
 
 
 def robot_names() -> tuple[str, ...]:
-    """Every robot name: built in, shipped descriptions, then ``example-robot-data`` robots."""
+    """Every robot name: built in, shipped descriptions, then ``example-robot-data`` robots.
+
+    Examples
+    --------
+    >>> robot_names()[:2], "ur5" in robot_names()
+    (('ttr', 'puma560'), True)
+    """
     from serialdyn import data
 
     shipped = [n for n in data.names("robots") if n not in BUILTIN]
@@ -81,7 +101,17 @@ def robot_names() -> tuple[str, ...]:
 
 def capabilities(robot: Robot) -> Capabilities | None:
     """What ``robot`` offers beyond the general algorithms (closed-form IK, its own notation, ...),
-    from the first robot type that recognises it; None for a general chain."""
+    from the first robot type that recognises it; None for a general chain.
+
+    Examples
+    --------
+    >>> from serialdyn.io import load_robot
+    >>> offer = capabilities(ttr_robot())
+    >>> offer.kind, offer.actuator_names
+    ('ttr', ('f10', 'f21', 'm32'))
+    >>> capabilities(load_robot("puma560")) is None  # a general chain
+    True
+    """
     for recognise in ROBOT_TYPES.values():
         found = recognise(robot)
         if found is not None:

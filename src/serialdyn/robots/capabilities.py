@@ -48,6 +48,16 @@ class Capabilities:
         reference motion as one compiled closed form of time.
     notes : mapping of str to str
         Remarks for reports, by topic (``"tip_singularity"``).
+
+    Examples
+    --------
+    >>> offer = Capabilities("slide", actuator_names=("f1",), notes={"tip_singularity": "never"})
+    >>> offer.ik_solver("G") is None, offer.actuator_names
+    (True, ('f1',))
+    >>> from serialdyn.robots import capabilities
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> capabilities(ttr_robot()).seam_point
+    'O3'
     """
 
     kind: str

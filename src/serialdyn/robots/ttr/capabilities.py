@@ -19,6 +19,16 @@ def ttr_capabilities(robot: Robot) -> Capabilities | None:
 
     Eq. (9) needs only the geometry; the symbolic document and the time kernel need the whole
     table (masses and inertia as the paper's), since they are written in its parameters.
+
+    Examples
+    --------
+    >>> from serialdyn.io import load_robot
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> offer = ttr_capabilities(ttr_robot())
+    >>> offer.kind, offer.seam_point, offer.closed_form_ik is not None
+    ('ttr', 'O3', True)
+    >>> ttr_capabilities(load_robot("puma560")) is None
+    True
     """
     found = recognize(robot)
     if found is None:

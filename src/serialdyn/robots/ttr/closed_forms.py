@@ -17,6 +17,14 @@ def ttr_tip_closed_form(params: TTRParameters, q: np.ndarray) -> np.ndarray:
     """Electrode tip G in T0, eq. (10): ``[lambda10 - l3 sin phi32, lambda21 + l2, l1 - l3 cos phi32]``.
 
     ``q`` has shape (N, 3); the result has shape (N, 3), in m.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.robots.ttr import TTRParameters
+    >>> ttr_tip_closed_form(TTRParameters(), np.array([[0.1, 0.0, 0.0], [0.0, 0.0, np.pi / 2]])).round(3)
+    array([[ 0.1 ,  0.1 ,  0.85],
+           [-0.15,  0.1 ,  1.  ]])
     """
     lam10, lam21, phi = q[:, 0], q[:, 1], q[:, 2]
     return np.column_stack([lam10 - params.l3 * np.sin(phi), lam21 + params.l2, params.l1 - params.l3 * np.cos(phi)])
@@ -34,6 +42,16 @@ def ttr_closed_form_forces(params: TTRParameters, motion: Motion) -> JointForces
             + \\tfrac12 m_3 l_3 (g\\sin\\varphi_{32} - \\ddot\\lambda_{10}\\cos\\varphi_{32}).
 
     Returns the forces ``f10, f21`` (N) and torque ``m32`` (N m), shape (N, 3).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn import virtual_powers
+    >>> from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
+    >>> motion = ttr_motion(samples=81)
+    >>> closed = ttr_closed_form_forces(TTRParameters(), motion)
+    >>> closed.Q.shape, bool(np.allclose(closed.Q, virtual_powers(ttr_robot(), motion).Q))
+    ((81, 3), True)
     """
     p = params
     _, _, phi = motion.q.T
@@ -54,6 +72,13 @@ def ttr_paper_jacobians(params: TTRParameters, motion: Motion) -> tuple[np.ndarr
     frame 3, ``[J*]`` gives ``[dr_0^G; omega_0 . y0]`` in T0 (eq. 17 with erratum 3: ``a30^T``).
     The third column pads the 3-DOF problem to a square matrix; its 1 sits in the angular row.
     Built from the general body Jacobian of G, so that they check it against eq. (16) and (19).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import TTRParameters, ttr_motion
+    >>> J, J_star = ttr_paper_jacobians(TTRParameters(), ttr_motion(samples=5))
+    >>> J.shape, J_star.shape
+    ((5, 4, 4), (5, 4, 4))
     """
     robot = ttr_robot(params)
     jb = point_jacobian_body(robot, motion, "G")

@@ -59,7 +59,16 @@ class BodyRow:
 
 
 def body_table(v: Mapping[str, Any]) -> tuple[BodyRow, ...]:
-    """The three bodies of eq. (1)-(3), (6) and (21) for the parameters ``v`` (``l1 l2 l3 m1 m2 m3 J3``)."""
+    """The three bodies of eq. (1)-(3), (6) and (21) for the parameters ``v`` (``l1 l2 l3 m1 m2 m3 J3``).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import TTRParameters
+    >>> import dataclasses
+    >>> rows = body_table(dataclasses.asdict(TTRParameters()))
+    >>> [(row.name, row.joint.value, row.joint_name) for row in rows]
+    [('bar', 'prismatic', 'lambda10'), ('slide', 'prismatic', 'lambda21'), ('arm', 'revolute', 'phi32')]
+    """
     zero = (0.0, 0.0, 0.0)
     none = (zero, zero, zero)
     j3 = v["J3"]
@@ -82,7 +91,17 @@ def gravity(v: Mapping[str, Any]) -> tuple:
 
 
 def ttr_robot(params: TTRParameters | None = None) -> Robot:
-    """The TTR robot of eq. (1)-(3), (6) and (21), from :func:`body_table`."""
+    """The TTR robot of eq. (1)-(3), (6) and (21), from :func:`body_table`.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import TTRParameters
+    >>> robot = ttr_robot()
+    >>> robot.n, robot.joint_names, robot.actuator_names
+    (3, ('lambda10', 'lambda21', 'phi32'), ('f10', 'f21', 'm32'))
+    >>> ttr_robot(TTRParameters(m3=3.0)).bodies[2].mass
+    3.0
+    """
     p = params or TTRParameters()
     v = {n: getattr(p, n) for n in DYNAMIC}
     bodies = tuple(Body(r.name, r.joint, rotation=r.rotation, offset=r.offset, mass=r.mass, com=r.com,
@@ -104,6 +123,16 @@ def recognize(robot: Robot) -> tuple[TTRParameters, bool] | None:
     which is all that eq. (9) needs. Returns the parameters and whether the whole table matches
     (masses, centre of mass and inertia of the arm, gravity as well): then every parameter of the
     robot is read from it, otherwise the others keep their defaults.
+
+    Examples
+    --------
+    >>> from serialdyn.io import load_robot
+    >>> from serialdyn.robots.ttr import TTRParameters
+    >>> params, whole = recognize(ttr_robot(TTRParameters(l1=1.2)))
+    >>> params.l1, whole
+    (1.2, True)
+    >>> recognize(load_robot("puma560")) is None
+    True
     """
     b = robot.bodies
     if tuple(x.joint for x in b) != (JointType.PRISMATIC, JointType.PRISMATIC, JointType.REVOLUTE):

@@ -13,7 +13,14 @@ SAMPLES_PER_SECOND = 100
 
 
 def default_samples(params: TTRParameters, span: Span | str) -> int:
-    """``SAMPLES_PER_SECOND`` samples per second of weld plus the end point."""
+    """``SAMPLES_PER_SECOND`` samples per second of weld plus the end point.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import TTRParameters
+    >>> default_samples(TTRParameters(), "quarter"), default_samples(TTRParameters(), "half")
+    (801, 1601)
+    """
     return round(params.T * Span(span).fraction * SAMPLES_PER_SECOND) + 1
 
 
@@ -25,6 +32,14 @@ def ttr_motion(params: TTRParameters | None = None, span: Span | str = Span.QUAR
     ``phi32 = phi32* (1 - cos 2 pi nu t)``, or stays at 0 when ``weaving`` is False (the paper's
     automatic welding). Time runs evenly from 0 to ``T/4`` (quarter) or ``T/2`` (half), both ends
     included; every derivative is analytic.
+
+    Examples
+    --------
+    >>> motion = ttr_motion(samples=5)
+    >>> motion.t
+    array([0., 2., 4., 6., 8.])
+    >>> motion.q.shape, motion.q[-1].round(4)
+    ((5, 3), array([0.1, 0.2, 0. ]))
     """
     p = params or TTRParameters()
     span = Span(span)
@@ -36,7 +51,17 @@ def ttr_motion(params: TTRParameters | None = None, span: Span | str = Span.QUAR
 
 def ttr_motion_at(params: TTRParameters, t: np.ndarray, weaving: bool = True) -> Motion:
     """The joint motion of :func:`ttr_motion` at the given times ``t`` (s, shape (N,), increasing):
-    seam eq. (8), inverse kinematics eq. (9), weaving ``phi32* (1 - cos 2 pi nu t)``."""
+    seam eq. (8), inverse kinematics eq. (9), weaving ``phi32* (1 - cos 2 pi nu t)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.robots.ttr import TTRParameters
+    >>> motion = ttr_motion_at(TTRParameters(), np.array([0.0, 4.0]))
+    >>> motion.q.round(4)  # m, m, rad at t = 0 and 4 s
+    array([[0.    , 0.    , 0.    ],
+           [0.0707, 0.0586, 0.    ]])
+    """
     p = params
     o3 = elliptic_seam(t, p.r, p.T, p.l1, p.l2)
     weave = raised_cosine_weave(t, p.phi_star if weaving else 0.0, p.nu)

@@ -17,7 +17,13 @@ from serialdyn.model import STANDARD_GRAVITY
 
 class Span(StrEnum):
     """How much of the elliptic seam is welded: the paper's figures show a quarter (0..T/4);
-    eq. (8) describes a half ellipse (0..T/2)."""
+    eq. (8) describes a half ellipse (0..T/2).
+
+    Examples
+    --------
+    >>> Span("half"), [span.value for span in Span]
+    (<Span.HALF: 'half'>, ['quarter', 'half'])
+    """
 
     QUARTER = "quarter"
     HALF = "half"
@@ -28,7 +34,16 @@ class Span(StrEnum):
 
 
 class ParameterError(ValueError):
-    """An unknown parameter name or an invalid value; the message lists what is valid."""
+    """An unknown parameter name or an invalid value; the message lists what is valid.
+
+    Examples
+    --------
+    >>> try:
+    ...     TTRParameters().replace(mass=2.0)
+    ... except ParameterError as exc:
+    ...     print(str(exc).split(";")[0])
+    unknown parameter mass
+    """
 
 
 @dataclass(frozen=True)
@@ -90,6 +105,14 @@ class TTRParameters:
         Weaving amplitude phi32*, rad.
     g : float
         Acceleration of gravity, m/s^2.
+
+    Examples
+    --------
+    >>> params = TTRParameters()  # the paper's numerical application
+    >>> params.l1, params.m3, params.T
+    (1.0, 1.5, 32.0)
+    >>> params.replace(m3=3.0).m3
+    3.0
     """
 
     l1: float = 1.0
