@@ -39,6 +39,15 @@ WITH_EXAMPLES = (
     "serialdyn.ik",
     "serialdyn.symbolic",
     "serialdyn.codegen",
+    "serialdyn.tolerance",
+    "serialdyn.progress",
+    "serialdyn.resources",
+    "serialdyn.streaming",
+    "serialdyn.io",
+    "serialdyn.io.output",
+    "serialdyn.io.tables",
+    "serialdyn.robots",
+    "serialdyn.robots.ttr",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.
