@@ -85,14 +85,16 @@ def test_scene_poses_are_the_robots_kinematics(name):
 
 @pytest.fixture(scope="module")
 def reports(tmp_path_factory):
-    """The TTR case and a UR5 weld, written with --html."""
+    """The TTR case, a UR5 weld and the paper's weld tracked in closed loop, written with --html."""
     root = tmp_path_factory.mktemp("reports")
     assert main(["ttr", "--out", str(root / "ttr"), "--html", "--formats", "png"]) == 0
     with pytest.MonkeyPatch.context() as mp:
         mp.setitem(BUILTIN, "ur5_like", ur5_like)
         assert main(["weld", str(robot_data(UR5)), "--seam", str(EXAMPLES / "line_zigzag.toml"), "--out",
                      str(root / "ur5"), "--rate", "50", "--html", "--formats", "png"]) == 0
-    return {"ttr": root / "ttr", "ur5": root / "ur5"}
+    assert main(["track", "ttr", "--seam", str(EXAMPLES / "paper.toml"), "--out", str(root / "track"), "--rate",
+                 "400", "--html", "--formats", "png"]) == 0
+    return {"ttr": root / "ttr", "ur5": root / "ur5", "track": root / "track"}
 
 
 @pytest.fixture(scope="module")
@@ -145,7 +147,7 @@ class Page:
         self.page.close()
 
 
-@pytest.fixture(params=["ttr", "ur5"])
+@pytest.fixture(params=["ttr", "ur5", "track"])
 def opened(request, reports, browser):
     page = Page(browser, reports[request.param] / "report.html")
     yield request.param, reports[request.param], page
@@ -224,3 +226,30 @@ def test_report_rebuilds_from_the_folder(reports, capsys, tmp_path):
     assert "![forces](forces.png)" in summary and "[report.html](report.html)" in summary
     assert main(["report", str(tmp_path)]) == 2
     assert "scene.json: missing from the folder" in capsys.readouterr().err
+
+
+def test_a_tracked_weld_rebuilds_and_animates_the_true_robot(reports, capsys):
+    folder = reports["track"]
+    before = (folder / "report.html").read_bytes()
+    (folder / "report.html").unlink()
+    assert main(["report", str(folder)]) == 0
+    assert (folder / "report.html").read_bytes() == before
+    scene = Scene.from_json((folder / "scene.json").read_bytes())
+    header, rows = read_csv(folder / "track.csv")
+    data = np.array(rows, dtype=float)
+    col = {name: k for k, name in enumerate(header)}
+    # The animated robot is the true one: its tracked point, at each frame, is where the loop
+    # recorded the tool (the CSV's tool_x,y,z, written to 6 decimals of metres, as the scene).
+    tool_end = np.array([frame[-1] for frame in scene.tool])
+    recorded = data[scene.index][:, [col["tool_x [m]"], col["tool_y [m]"], col["tool_z [m]"]]]
+    assert np.allclose(tool_end, recorded, rtol=0, atol=2e-6)
+    assert scene.path_label == "tracked point O3" and [c.label for c in scene.curves] == ["real seam"]
+    real = np.array(scene.curves[0].points)
+    programmed = np.array(scene.seam)
+    # The default scenario's seam steps 2 mm sideways at mid-weld.
+    step = np.linalg.norm(real - programmed, axis=1)
+    assert step[0] == pytest.approx(0.0, abs=1e-6) and step[-1] == pytest.approx(2e-3, abs=2e-6)
+    shifts = [e for e in scene.events if e.kind == "shift"]
+    assert len(shifts) == 1 and shifts[0].t == pytest.approx(0.5 * data[-1, 0], abs=1e-2)
+    summary = (folder / "summary.md").read_text()
+    assert "![deviation](deviation.png)" in summary and "[report.html](report.html)" in summary

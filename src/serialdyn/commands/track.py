@@ -1,8 +1,8 @@
 """``serialdyn track``: a weld tracked in closed loop (``docs/control.md``).
 
 Parses the options into a :class:`serialdyn.control.Scenario`, calls
-:func:`serialdyn.control.track`, and writes its result (``track.csv``, ``summary.md``, figures)
-into the output folder all at once.
+:func:`serialdyn.control.track`, and writes its result (``track.csv``, ``summary.md``, figures,
+with ``--html`` the report) into the output folder all at once.
 """
 
 from __future__ import annotations
@@ -13,6 +13,8 @@ from pathlib import Path
 
 from serialdyn.cli import CommandError
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
+from serialdyn.figures.options import add_formats_argument
+from serialdyn.report.options import add_html_argument
 
 DEFAULT_OUT = Path("out/track")
 
@@ -28,7 +30,7 @@ def register(sub: argparse._SubParsersAction) -> None:
         "the model, the real seam from the programmed one; a controller (computed torque with serialdyn's "
         "inverse model, PD + gravity, or PID) and a seam-correction loop keep the tool on the real seam. "
         "Default scenario: a 2 mm sideways seam shift at mid-weld, a true robot 10 %% heavier, computed torque at "
-        "1 kHz. Writes track.csv, summary.md and figures.",
+        "1 kHz. Writes track.csv, summary.md and figures (and report.html with --html).",
     )
     add_robot_arguments(p)
     p.add_argument("--seam", type=Path, required=True, metavar="SEAM.toml", help="the seam file (docs/welding.md)")
@@ -50,6 +52,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, default=DEFAULT_OUT, metavar="DIR",
                    help=f"output folder (default {DEFAULT_OUT})")
     p.add_argument("--no-figures", action="store_true", help="write the table and the summary only")
+    add_formats_argument(p)
+    add_html_argument(p)
     p.set_defaults(func=run)
 
 
@@ -100,7 +104,7 @@ def run(args: argparse.Namespace) -> int:
     except (TrackError, SeamFileError, DescriptionError) as exc:
         raise CommandError(f"{exc}. Nothing was written to {args.out}.") from None
     try:
-        written = write_folder(args.out, result.files(not args.no_figures))
+        written = write_folder(args.out, result.files(not args.no_figures, args.formats, args.html))
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     settle = result.settling_time()

@@ -128,11 +128,24 @@ def figures(r: TrackResult) -> dict:
     return {name: job() for name, job in track_figures(r).items()}
 
 
-def files(r: TrackResult, with_figures: bool = True, formats: tuple[str, ...] = ("png", "svg")) -> dict[str, bytes]:
+def files(r: TrackResult, with_figures: bool = True, formats: tuple[str, ...] = ("png", "svg"),
+          html: bool = False) -> dict[str, bytes]:
+    """The output folder's files: ``track.csv``, ``summary.md`` (embedding the PNG figures), the
+    figures, and with ``html`` the report (``report.html``, ``scene.json``; :mod:`serialdyn.report`)."""
+    from functools import partial
+
+    from serialdyn.report.options import finish
+
     cols, data = table(r)
     out = {"track.csv": csv_bytes(cols, data), "summary.md": summary_markdown(r).encode()}
     if with_figures:
         from serialdyn.figures import render, track_figures
 
         out.update(render(track_figures(r), formats))
-    return out
+    return finish(out, partial(_scene, r), html)
+
+
+def _scene(r: TrackResult):
+    from serialdyn.report import track_scene
+
+    return track_scene(r)

@@ -240,17 +240,21 @@ class TrackResult:
 
         return table(self)
 
-    def files(self, figures: bool = True) -> dict[str, bytes]:
-        """Everything :meth:`write` writes, in memory: ``track.csv``, ``summary.md`` and the figures."""
+    def files(self, figures: bool = True, formats: tuple[str, ...] = ("png", "svg"),
+              html: bool = False) -> dict[str, bytes]:
+        """Everything :meth:`write` writes, in memory: ``track.csv``, ``summary.md``, the figures in
+        ``formats`` and, with ``html``, the self-contained report ``report.html`` (the robot in 3D
+        along the tracked path, the plots with a time cursor) and its ``scene.json``."""
         from serialdyn.control.report import files
 
-        return files(self, figures)
+        return files(self, figures, tuple(formats), html)
 
-    def write(self, out_dir: str | Path, figures: bool = True) -> list[Path]:
+    def write(self, out_dir: str | Path, figures: bool = True, formats: tuple[str, ...] = ("png", "svg"),
+              html: bool = False) -> list[Path]:
         """Write the files into ``out_dir`` all at once (:func:`serialdyn.io.output.write_folder`)."""
         from serialdyn.io.output import write_folder
 
-        return write_folder(Path(out_dir), self.files(figures))
+        return write_folder(Path(out_dir), self.files(figures, formats, html))
 
     def plot(self) -> dict:
         """The figures as matplotlib ``Figure`` objects: ``deviation``, ``forces``, ``path``."""

@@ -66,6 +66,36 @@ def _first_where(mask: np.ndarray, seg: np.ndarray) -> np.ndarray:
     return idx[first]
 
 
+def envelope_path(points: np.ndarray, chunks: int) -> np.ndarray:
+    """The points of a path (N, d) that keep, in each of ``chunks`` runs of consecutive samples,
+    the extremes of every coordinate, in sample order: the envelope of a curve that is not a
+    function of one axis (a tool path in a plane), so that a wiggle narrower than a pixel keeps
+    its reach. At most ``2 d chunks + 2`` points, the ends included.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = np.linspace(0.0, 1.0, 100001)
+    >>> path = np.column_stack([s, 1e-3 * np.sin(2000 * np.pi * s)])
+    >>> path[61234, 1] = 0.05
+    >>> kept = envelope_path(path, 200)
+    >>> len(kept) <= 802, bool(kept[:, 1].max() == 0.05), bool((kept[[0, -1]] == path[[0, -1]]).all())
+    (True, True, True)
+    """
+    points = np.asarray(points, dtype=float)
+    n, d = points.shape
+    if n <= 2 * d * chunks + 2:
+        return points
+    starts = np.linspace(0, n, chunks + 1).astype(np.int64)[:-1]
+    seg = np.repeat(np.arange(chunks), np.diff(np.r_[starts, n]))
+    keep = [np.array([0, n - 1])]
+    for k in range(d):
+        y = points[:, k]
+        keep.append(_first_where(y == np.minimum.reduceat(y, starts)[seg], seg))
+        keep.append(_first_where(y == np.maximum.reduceat(y, starts)[seg], seg))
+    return points[np.unique(np.concatenate(keep))]
+
+
 def decimate_path(points: np.ndarray, limit: int = 8000) -> np.ndarray:
     """At most about ``limit`` of the points of a path (N, 3), evenly in sample order, ends kept:
     enough for a 3D view or a plan of a seam, where a pixel holds many samples.

@@ -14,6 +14,7 @@ from serialdyn.figures.core import (
     FigureJob,
     case_title,
     color,
+    columns,
     events,
     legend_outside,
     new_figure,
@@ -22,6 +23,7 @@ from serialdyn.figures.core import (
     unit_label,
     window,
 )
+from serialdyn.figures.reduce import envelope, envelope_path
 from serialdyn.model import joint_units
 
 ZOOM_TIME_CONSTANTS = 8.0
@@ -29,7 +31,8 @@ ZOOM_TIME_CONSTANTS = 8.0
 latency) after it."""
 
 
-def _case(r) -> str:
+def case_text(r) -> str:
+    """The case in words: robot, controller, tracked point, scenario."""
     c = r.scenario.controller
     return (f"robot {r.robot.name}, {c.kind.value} at {c.rate:g} Hz (wn {c.wn:g} rad/s, zeta {c.zeta:g}), "
             f"tracked point {r.point}; {r.scenario.title}")
@@ -65,7 +68,7 @@ def deviation_figure(r) -> Figure:
     legend_outside(axes[0])
     if zoom:
         axes[1].set_title("around the first deviation", fontsize="small")
-    case_title(fig, "Tool offset from the real seam", _case(r))
+    case_title(fig, "Tool offset from the real seam", case_text(r))
     return fig
 
 
@@ -80,7 +83,9 @@ def forces_figure(r) -> Figure:
         series(ax, r.t, r.command[:, j], color=color(0), linewidth=1.0, label="commanded")
         series(ax, r.t, r.ideal[:, j], color=color(3), linewidth=1.0, linestyle="--", label="ideal (inverse model)")
         if r.saturated[:, j].any():
-            ax.fill_between(r.t, 0, 1, where=r.saturated[:, j], color=color(1), alpha=0.25,
+            # Reduced as the lines are: a pixel column with a saturated tick keeps one.
+            ts, sat = envelope(r.t, r.saturated[:, j].astype(float), columns(ax))
+            ax.fill_between(ts, 0, 1, where=sat > 0.5, color=color(1), alpha=0.25,
                             transform=ax.get_xaxis_transform(), label="saturated")
         events(ax, r.shift_times)
         time_axis(ax, r.t, j == n - 1)
@@ -88,7 +93,7 @@ def forces_figure(r) -> Figure:
             ax.tick_params(labelbottom=False)
         ax.set_ylabel(unit_label(r.robot.actuator_names[j], units[j]), fontsize="small")
     legend_outside(axes[0])
-    case_title(fig, "Actuator forces: commanded against ideal", _case(r))
+    case_title(fig, "Actuator forces: commanded against ideal", case_text(r))
     return fig
 
 
@@ -103,8 +108,11 @@ def path_figure(r) -> Figure:
     curves = ((prog, dict(color="0.5", linestyle="--"), "programmed seam"),
               (real, dict(color=color(2)), "real seam"),
               (tool, dict(color=color(0), linewidth=0.9), f"tool ({r.point})"))
+    # Half as many chunks as pixel columns: each keeps four extremes, two points per column.
+    chunks = max(1, columns(ax1) // 2)
     for pts, style, label in curves:
-        ax1.plot(pts[:, i1] * 1e3, pts[:, i2] * 1e3, label=label, **style)
+        plan = envelope_path(pts[:, [i1, i2]], chunks) * 1e3
+        ax1.plot(plan[:, 0], plan[:, 1], label=label, **style)
     ax1.set_aspect("equal", adjustable="datalim")
     ax1.set_xlabel(f"{'xyz'[i1]}0 [mm]")
     ax1.set_ylabel(f"{'xyz'[i2]}0 [mm]")
@@ -118,7 +126,7 @@ def path_figure(r) -> Figure:
     time_axis(ax2, r.t, True)
     ax2.set_ylabel(unit_label("along the normal", "mm"), fontsize="small")
     legend_outside(ax2)
-    case_title(fig, "Tool path against the real and the programmed seam", _case(r))
+    case_title(fig, "Tool path against the real and the programmed seam", case_text(r))
     return fig
 
 

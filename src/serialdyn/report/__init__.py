@@ -2,14 +2,15 @@
 plots with a cursor that follows the slider, the tables' values at that time, the summary.
 
 :func:`report_files` gives ``scene.json`` and ``report.html`` for an output folder's files;
-``serialdyn ttr --html``, ``serialdyn weld ... --html`` and ``serialdyn report DIR`` write them.
+``serialdyn ttr --html``, ``serialdyn weld ... --html``, ``serialdyn track ... --html`` and
+``serialdyn report DIR`` write them.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 
-from serialdyn.report.cases import ttr_scene, weld_scene
+from serialdyn.report.cases import track_scene, ttr_scene, weld_scene
 from serialdyn.report.html import ReportError, report_html
 from serialdyn.report.scene import Scene
 
@@ -20,4 +21,4 @@ def report_files(scene: Scene, files: Mapping[str, bytes]) -> dict[str, bytes]:
     return {"scene.json": data, "report.html": report_html({**files, "scene.json": data})}
 
 
-__all__ = ["ReportError", "Scene", "report_files", "report_html", "ttr_scene", "weld_scene"]
+__all__ = ["ReportError", "Scene", "report_files", "report_html", "track_scene", "ttr_scene", "weld_scene"]

@@ -1,5 +1,5 @@
-"""The scenes of the commands' results: the TTR case (``serialdyn ttr``) and a weld
-(:func:`serialdyn.weld.weld`)."""
+"""The scenes of the commands' results: the TTR case (``serialdyn ttr``), a weld
+(:func:`serialdyn.weld.weld`) and a weld tracked in closed loop (:func:`serialdyn.control.track`)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from serialdyn.model import BodyPoint, joint_units
 from serialdyn.motion import Motion
 from serialdyn.report.scene import (
     PATH_POINTS,
+    Curve,
     Event,
     Plot,
     Scene,
@@ -128,4 +129,62 @@ def weld_scene(run) -> Scene:
         ],
         readout=[Plot("Joints at the slider's time (joints.csv)", "joints.csv", ("t [s]", *joint_cols), ""),
                  Plot("Forces at the slider's time (forces.csv)", "forces.csv", ("t [s]", *force_cols), "")],
+    )
+
+
+def _tool_points(robot, tracked: BodyPoint) -> list[BodyPoint]:
+    """The tool's points from the flange to the tracked point (the flange alone when it is tracked)."""
+    tip = robot.tip_point
+    if tracked.name == tip.name:
+        return [tip]
+    return [tip, tracked] if tip.body == tracked.body else [tracked]
+
+
+def track_scene(result) -> Scene:
+    """A weld tracked in closed loop (a :class:`serialdyn.control.TrackResult`): the true robot's
+    poses along the run (its true joint values), the programmed and the real seam, the path the
+    tracked point actually took, the seam's deviations and the joint-limit crossings marked; plots
+    and readouts from ``track.csv``."""
+    from serialdyn.figures.track import case_text
+
+    r = result
+    robot = r.robot
+    tracked = robot.point(r.point)
+    motion = Motion(r.t, r.q, r.dq, np.zeros_like(r.q))
+    idx, origins, axes, tool = robot_poses(robot, motion, _tool_points(robot, tracked))
+    events = [Event("shift", "seam deviates", float(x), at_time(r.t, r.tool, x)) for x in r.shift_times]
+    events += [Event("limit", f"joint {x.joint} beyond its limit {x.limit:g}", float(x.t), at_time(r.t, r.tool, x.t))
+               for x in r.limits]
+    units = joint_units(robot)
+    joints = [f"{p}_{n} [{u}]" for p in ("q_ref", "q_true") for n, u in zip(robot.joint_names, units.position,
+                                                                          strict=True)]
+    cmd = tuple(f"u_cmd_{n} [{u}]" for n, u in zip(robot.actuator_names, units.force, strict=True))
+    ideal = tuple(f"u_ideal_{n} [{u}]" for n, u in zip(robot.actuator_names, units.force, strict=True))
+    deviation = ("deviation_normal [mm]", "deviation_binormal [mm]")
+    return Scene(
+        title=f"Seam tracking: {r.scenario.title}",
+        case=case_text(r),
+        robot=robot.name,
+        joint_names=robot.joint_names,
+        t=r.t[idx].tolist(),
+        index=idx.tolist(),
+        origins=np.round(origins, 6).tolist(),
+        axes=np.round(axes, 6).tolist(),
+        tool=np.round(tool, 6).tolist(),
+        seam=np.round(decimated(r.seam_programmed), 6).tolist(),
+        path=np.round(decimated(r.tool), 6).tolist(),
+        path_label=f"tracked point {r.point}",
+        events=events,
+        plots=[
+            Plot("Tracking error: tool offset from the real seam", "track.csv", deviation, "deviation [mm]"),
+            Plot("Actuator forces: commanded (u_cmd) and ideal (u_ideal)", "track.csv", cmd + ideal,
+                 _force_label(units.force)),
+            Plot("Seam correction of the tool path", "track.csv",
+                 tuple(f"correction_{a} [m]" for a in "xyz"), "correction [m]"),
+        ],
+        readout=[Plot("Tracking at the slider's time (track.csv)", "track.csv",
+                      ("t [s]", *deviation, *(f"tool_{a} [m]" for a in "xyz")), ""),
+                 Plot("Joints at the slider's time (track.csv)", "track.csv", ("t [s]", *joints), ""),
+                 Plot("Forces at the slider's time (track.csv)", "track.csv", ("t [s]", *cmd, *ideal), "")],
+        curves=[Curve("real seam", np.round(decimated(r.seam_real), 6).tolist())],
     )

@@ -91,6 +91,7 @@ def report_data(scene: Scene, files: Mapping[str, bytes]) -> dict:
     return {"title": scene.title, "case": scene.case, "t": scene.t, "index": scene.index,
             "origins": scene.origins, "axes": scene.axes, "tool": scene.tool, "seam": scene.seam,
             "path": scene.path, "path_label": scene.path_label, "joint_names": list(scene.joint_names),
+            "curves": [{"label": c.label, "points": c.points} for c in scene.curves],
             "events": events, "plots": plots, "readouts": readouts}
 
 
@@ -104,7 +105,7 @@ def report_html(files: Mapping[str, bytes]) -> bytes:
     it names, ``summary.md``)."""
     if "scene.json" not in files:
         raise ReportError("scene.json: missing from the folder; write the folder with --html "
-                          "(serialdyn ttr --html, serialdyn weld ... --html)")
+                          "(serialdyn ttr --html, serialdyn weld ... --html, serialdyn track ... --html)")
     scene = Scene.from_json(files["scene.json"])
     data = report_data(scene, files)
     summary = to_html(files["summary.md"].decode()) if "summary.md" in files else ""
@@ -181,11 +182,19 @@ function robotXYZ(k) {
   const tool = D.tool[k];
   return [xyz(D.origins[k]), segments(D.axes[k]), xyz(tool), xyz([tool[tool.length - 1]])];
 }
-const EVENT_STYLE = {singular: ["#d62728", "diamond"], limit: ["#ff7f0e", "square"], step: ["#9467bd", "cross"]};
+const EVENT_STYLE = {singular: ["#d62728", "diamond"], limit: ["#ff7f0e", "square"], step: ["#9467bd", "cross"],
+                     shift: ["#17becf", "circle"]};
+const EVENT_NAME = {singular: "singular", limit: "joint limit", step: "force step", shift: "seam deviates"};
 const traces = [];
 const [sx, sy, sz] = xyz(D.seam);
 traces.push({type: "scatter3d", mode: "lines", name: "seam (programmed)", x: sx, y: sy, z: sz,
              line: {color: "#000000", width: 5}, hoverinfo: "name"});
+const CURVE_COLORS = ["#2ca02c", "#8c564b", "#17becf"];
+D.curves.forEach((c, k) => {
+  const [cx, cy, cz] = xyz(c.points);
+  traces.push({type: "scatter3d", mode: "lines", name: c.label, x: cx, y: cy, z: cz,
+               line: {color: CURVE_COLORS[k % CURVE_COLORS.length], width: 4, dash: "dash"}, hoverinfo: "name"});
+});
 const [px, py, pz] = xyz(D.path);
 traces.push({type: "scatter3d", mode: "lines", name: D.path_label + " (traced)", x: px, y: py, z: pz,
              line: {color: "#1f77b4", width: 2}, hoverinfo: "name"});
@@ -193,8 +202,7 @@ for (const kind of Object.keys(EVENT_STYLE)) {
   const ev = D.events.filter(e => e.kind === kind);
   if (!ev.length) continue;
   const [ex, ey, ez] = xyz(ev.map(e => e.p));
-  traces.push({type: "scatter3d", mode: "markers", name: kind === "singular" ? "singular" : kind === "limit" ?
-               "joint limit" : "force step", x: ex, y: ey, z: ez,
+  traces.push({type: "scatter3d", mode: "markers", name: EVENT_NAME[kind], x: ex, y: ey, z: ez,
                text: ev.map(e => e.label + " at t = " + e.t.toPrecision(6) + " s"), hoverinfo: "text",
                marker: {color: EVENT_STYLE[kind][0], symbol: EVENT_STYLE[kind][1], size: 4}});
 }
@@ -217,8 +225,9 @@ function bounds(all) {
   const half = Math.max(...[0, 1, 2].map(i => hi[i] - lo[i])) / 2 * 1.05;
   return [0, 1, 2].map(i => [(lo[i] + hi[i]) / 2 - half, (lo[i] + hi[i]) / 2 + half]);
 }
-const box = bounds(D.origins.flat().concat(D.tool.flat(), D.seam, D.path));
-const seamBox = bounds(D.seam.concat(D.path, D.tool.map(tl => tl[tl.length - 1])));
+const curvePoints = D.curves.flatMap(c => c.points);
+const box = bounds(D.origins.flat().concat(D.tool.flat(), D.seam, D.path, curvePoints));
+const seamBox = bounds(D.seam.concat(D.path, curvePoints, D.tool.map(tl => tl[tl.length - 1])));
 Plotly.newPlot(sceneDiv, traces, {
   margin: {l: 0, r: 0, t: 0, b: 0}, showlegend: true, legend: {x: 0, y: 1, bgcolor: "rgba(255,255,255,0.7)"},
   uirevision: "keep",

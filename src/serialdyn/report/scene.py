@@ -32,8 +32,8 @@ AXIS_FRACTION = 0.08
 
 @dataclass(frozen=True)
 class Event:
-    """Something to mark on the path: ``kind`` ("singular", "limit", "step"), a label, the time (s)
-    and where the torch tip is then (m, T0)."""
+    """Something to mark on the path: ``kind`` ("singular", "limit", "step", or "shift" where the
+    seam deviates), a label, the time (s) and where the torch tip is then (m, T0)."""
 
     kind: str
     label: str
@@ -50,6 +50,14 @@ class Plot:
     columns: tuple[str, ...]
     ylabel: str
     log: bool = False
+
+
+@dataclass(frozen=True)
+class Curve:
+    """A path drawn in the 3D view for the whole weld: its label and points (M, 3), m, T0."""
+
+    label: str
+    points: list
 
 
 @dataclass(frozen=True)
@@ -79,6 +87,8 @@ class Scene:
         Time plots, from the CSVs of the folder.
     readout : list of Plot
         The columns whose values at the slider's time the report prints, one table per CSV.
+    curves : list of Curve
+        Further paths drawn beside the seam (the real seam of a tracked weld).
     """
 
     title: str
@@ -96,6 +106,7 @@ class Scene:
     events: list[Event] = field(default_factory=list)
     plots: list[Plot] = field(default_factory=list)
     readout: list[Plot] = field(default_factory=list)
+    curves: list[Curve] = field(default_factory=list)
 
     def to_json(self) -> bytes:
         return json.dumps(asdict(self), separators=(",", ":")).encode()
@@ -106,6 +117,7 @@ class Scene:
         d["events"] = [Event(**e) for e in d["events"]]
         d["plots"] = [Plot(**{**p, "columns": tuple(p["columns"])}) for p in d["plots"]]
         d["readout"] = [Plot(**{**p, "columns": tuple(p["columns"])}) for p in d["readout"]]
+        d["curves"] = [Curve(**c) for c in d.get("curves", [])]
         d["joint_names"] = tuple(d["joint_names"])
         return cls(**d)
 
