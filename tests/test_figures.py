@@ -4,6 +4,7 @@ legends sit beside the data, and a style restyles them."""
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import cache
 from pathlib import Path
 from types import SimpleNamespace
@@ -17,8 +18,9 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from serialdyn.cli import main
+from serialdyn.control import DEFAULT, track
 from serialdyn.dynamics import JointForces
-from serialdyn.figures import figure_bytes, render, ttr_figures, weld_figures
+from serialdyn.figures import figure_bytes, render, track_figures, ttr_figures, weld_figures
 from serialdyn.figures.check import drawn_texts, legends_over_data, overlapping_texts
 from serialdyn.figures.core import PNG_DPI, columns
 from serialdyn.figures.reduce import envelope
@@ -186,8 +188,10 @@ def weld_run(robot: str, seam: str, **time):
         return weld(robot, spec)
 
 
-WELD_FIGURES = {"joints", "forces", "power", "tip_path_3d", "diagnostics", "tip_path_plane"}
-"""The weld figures of the time series and the path (the process figures have their own tests)."""
+WELD_FIGURES = {"joints", "forces", "power", "tip_path_3d", "diagnostics", "tip_path_plane", "process",
+                "deposit_map"}
+"""The weld figures: the time series, the path, and the process along the seam (its metrics and the
+deposit map, from :mod:`serialdyn.weld.process`)."""
 
 WELDS = [("ttr", "ttr_line", {}), ("ttr", "paper", {}), ("ur5_like", "line_zigzag", {"sample_rate": 50.0}),
          (str(robot_data(UR5)), "line_zigzag", {"sample_rate": 20.0})]
@@ -197,7 +201,7 @@ WELDS = [("ttr", "ttr_line", {}), ("ttr", "paper", {}), ("ur5_like", "line_zigza
 def test_weld_figures_state_the_case_name_the_actuators_and_do_not_overlap(robot, seam, time):
     run = weld_run(robot, seam, **time)
     figs = {name: job() for name, job in weld_figures(run).items() if name in WELD_FIGURES}
-    assert {"joints", "forces", "power", "tip_path_3d", "diagnostics"} <= set(figs)
+    assert {"joints", "forces", "power", "tip_path_3d", "diagnostics", "process", "deposit_map"} <= set(figs)
     for name, fig in figs.items():
         title = " ".join(fig.get_suptitle().split())
         assert f"robot {run.robot.name}" in title and ("weave on" if run.spec.weave else "weave off") in title
@@ -241,6 +245,86 @@ def test_weld_command_files_are_small_and_in_the_formats_asked(tmp_path, monkeyp
     figures = [p for p in out.iterdir() if p.suffix in (".svg", ".pdf", ".png")]
     assert {p.suffix for p in figures} == {".svg", ".pdf"} and len(figures) == 16
     assert max(p.stat().st_size for p in figures) < MAX_FILE_BYTES
+
+
+def test_weld_process_figures_stay_small_on_a_long_weld():
+    # The paper's 8 s seam at 5 kHz: 40,001 samples; the process figures are drawn over cells.
+    run = weld_run("ttr", "paper", sample_rate=5000.0)
+    assert run.motion.samples == 40_001
+    jobs = {k: v for k, v in weld_figures(run).items() if k in ("process", "deposit_map")}
+    sizes = {name: len(data) for name, data in render(jobs, ("png", "svg", "pdf")).items()}
+    assert len(sizes) == 6 and max(sizes.values()) < MAX_FILE_BYTES, sizes
+
+
+# -- track ----------------------------------------------------------------------------------------
+
+@cache
+def track_run():
+    return track("ttr", EXAMPLES / "paper.toml", DEFAULT.replace(controller=replace(DEFAULT.controller, rate=400.0)))
+
+
+def synthetic_track(n: int):
+    """A tracked weld of ``n`` ticks: the seam an arc of 0.3 m, the tool off it by a noisy weave of
+    0.5 mm, saturation chattering on one actuator, as a long run at a high rate shows them."""
+    rng = np.random.default_rng(2)
+    t = np.linspace(0.0, n / 1000.0, n)
+    s = np.linspace(0.0, np.pi / 2, n)
+    prog = np.column_stack([0.3 * np.cos(s), 0.3 * np.sin(s), np.zeros(n)])
+    normal = np.column_stack([np.cos(s), np.sin(s), np.zeros(n)])
+    off = 5e-4 * np.sin(2 * np.pi * 1.5 * t) + 5e-5 * rng.standard_normal(n)
+    deviation = np.column_stack([off, 1e-5 * rng.standard_normal(n)])
+    command = np.column_stack([np.sin(t / 30), np.cos(t / 20), 0.1 * np.sin(t)]) + 1e-3 * rng.standard_normal((n, 3))
+    saturated = np.zeros((n, 3), dtype=bool)
+    saturated[:, 1] = rng.random(n) < 0.01
+    return SimpleNamespace(robot=ttr_robot(), scenario=DEFAULT, point="O3", t=t, deviation=deviation,
+                           designed_deviation=deviation * 0.9, shift_times=(t[-1] / 2,), command=command,
+                           ideal=command * 0.98, saturated=saturated, seam_programmed=prog,
+                           seam_real=prog + 2e-3 * normal, tool=prog + off[:, None] * normal, seam_normal=normal)
+
+
+def every_collection_is_reduced(fig):
+    """Filled areas (saturation shading) hold no more vertices than four per pixel column."""
+    width = fig.get_figwidth() * PNG_DPI
+    for ax in fig.axes:
+        for coll in ax.collections:
+            assert sum(len(p.vertices) for p in coll.get_paths()) <= 4 * width + 8, ax.get_ylabel()
+
+
+def test_track_files_stay_under_2_mb_at_a_million_ticks():
+    r = synthetic_track(1_000_000)
+    jobs = track_figures(r)
+    for name, job in jobs.items():
+        fig = job()
+        every_line_is_reduced(fig)
+        every_collection_is_reduced(fig)
+        assert overlapping_texts(fig) == [], name
+    sizes = {name: len(data) for name, data in render(jobs, ("png", "svg", "pdf")).items()}
+    assert len(sizes) == 9 and max(sizes.values()) < MAX_FILE_BYTES, sizes
+
+
+def test_the_track_plan_keeps_the_tools_reach():
+    # The plan view's tool line is reduced to each chunk's extremes: its farthest excursion from
+    # the seam, along x and y, is the full series' (the sub-millimetre weave survives).
+    r = synthetic_track(200_000)
+    fig = track_figures(r)["path"]()
+    tool = next(line for line in fig.axes[0].get_lines() if line.get_label().startswith("tool"))
+    x, y = np.asarray(tool.get_xdata()), np.asarray(tool.get_ydata())
+    assert x.size < 2 * fig.get_figwidth() * PNG_DPI
+    assert x.max() == r.tool[:, 0].max() * 1e3 and y.min() == r.tool[:, 1].min() * 1e3
+
+
+def test_track_figures_state_the_case_and_do_not_overlap():
+    r = track_run()
+    figs = {name: job() for name, job in track_figures(r).items()}
+    assert set(figs) == {"deviation", "forces", "path"}
+    for name, fig in figs.items():
+        title = " ".join(fig.get_suptitle().split())
+        assert "robot ttr" in title and "computed" in title and "tracked point O3" in title, title
+        assert overlapping_texts(fig) == [], name
+        assert legends_over_data(fig) == [], name
+        every_line_is_reduced(fig)
+    labels = [" ".join(ax.get_ylabel().split()) for ax in figs["forces"].axes if ax.get_ylabel()]
+    assert labels == ["f10 [N]", "f21 [N]", "m32 [N m]"]
 
 
 def test_drawn_texts_are_what_the_renderer_draws():
