@@ -122,8 +122,12 @@ def markdown(result: dict, plot_name: str | None = None, previous: dict | None =
               + (f" Figure: `{plot_name}`." if plot_name else ""), ""]
     startup = result["startup"]
     if startup:
+        first = next(iter(startup.values()))
+        # Runs recorded before the load average was stored have none.
+        load = first.get("load_average")
+        busy = f", load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}" if load else ""
         lines += ["**Start-up.** " + "; ".join(f"`{name}`: {s['median_s']:.2f} s" for name, s in startup.items())
-                  + " (wall, median of " f"{len(next(iter(startup.values()))['runs_s'])} runs on a warm cache).", ""]
+                  + f" (wall, median of {len(first['runs_s'])} runs on a warm cache{busy}).", ""]
     pairs: dict[int, dict[str, float]] = {}
     for p in growth["points"]:
         if p.get("threads") == 2:

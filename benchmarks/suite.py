@@ -491,7 +491,8 @@ def _line(x, y, what: str) -> dict:
 
 def startup_case(config: Config) -> dict:
     """Wall time of ``python -m serialdyn ttr`` with its defaults (output to a temporary folder),
-    including the start of Python, on a warm cache (one run first); ``python -c pass`` beside it."""
+    including the start of Python, on a warm cache (one run first); ``python -c pass`` beside it.
+    The load averages (1, 5, 15 min) at the end say how busy the machine was."""
     if config.startup_runs < 1:
         return {}
     env = _subprocess_env()
@@ -506,7 +507,7 @@ def startup_case(config: Config) -> dict:
                 subprocess.run(command, cwd=tmp, env=env, check=True, capture_output=True)
                 if i:
                     times.append(time.perf_counter() - start)
-            result[name] = {"median_s": float(np.median(times)), "runs_s": times}
+            result[name] = {"median_s": float(np.median(times)), "runs_s": times, "load_average": os.getloadavg()}
     return result
 
 
