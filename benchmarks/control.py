@@ -49,14 +49,13 @@ def _kernel_ns(robot, calls: int) -> tuple[float, float]:
     """ns per ``M, h`` evaluation and per plant period (RK4), in compiled loops."""
     import numba
 
-    from serialdyn.control._kernel import chain_arrays, mass_and_bias
     from serialdyn.control.plant import COULOMB_SMOOTHING, Scratch, rk4_period
+    from serialdyn.dynamics.kernel import mass_and_bias, robot_tables
 
     @numba.njit
     def many_mass_and_bias(chain, q, dq, M, h, a, r, work, count):
         for _ in range(count):
-            mass_and_bias(chain[0], chain[1], chain[2], chain[3], chain[4], chain[5], chain[6], q, dq, M, h, a, r,
-                          work)
+            mass_and_bias(chain, q, dq, M, h, a, r, work)
 
     @numba.njit
     def many_periods(chain, zeros, u, y, stages, s0, s1, s2, s3, s4, s5, s6, s7, s8, s9, count):
@@ -65,7 +64,7 @@ def _kernel_ns(robot, calls: int) -> tuple[float, float]:
                        stages, s0, s1, s2, s3, s4, s5, s6, s7, s8, s9)
 
     n = robot.n
-    chain = chain_arrays(robot)
+    chain = robot_tables(robot)
     rng = np.random.default_rng(0)
     q, dq = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
     M, h, a, r, work = np.zeros((n, n)), np.zeros(n), np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 12))

@@ -26,8 +26,8 @@ from serialdyn.control import (
     simulate,
     track,
 )
-from serialdyn.control._kernel import Kernel, chain_arrays
 from serialdyn.control.plant import Scratch, plant_rhs
+from serialdyn.dynamics.kernel import Kernel, robot_tables
 from serialdyn.figures import legends_over_data, overlapping_texts
 from serialdyn.io import load_robot
 from serialdyn.model import Robot
@@ -78,7 +78,7 @@ def test_forward_dynamics_of_the_inverse_dynamics_forces_gives_the_motion_back()
     params = TTRParameters()
     robot = ttr_robot(params)
     n = robot.n
-    chain = chain_arrays(robot)
+    chain = robot_tables(robot)
     zeros = np.zeros(n)
     scratch = Scratch(n).arrays
     no_force = np.zeros(3)
@@ -132,7 +132,7 @@ def test_an_unactuated_chain_without_gravity_conserves_its_energy():
     base = random_chain(rng, 4)
     robot = dataclasses.replace(base, gravity=np.zeros(3))
     n = robot.n
-    chain = chain_arrays(robot)
+    chain = robot_tables(robot)
     zeros = np.zeros(n)
     scratch = Scratch(n).arrays
     kern = Kernel(robot)

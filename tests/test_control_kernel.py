@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from serialdyn.control._kernel import Kernel
 from serialdyn.dynamics.forward import bias_forces, mass_matrix
+from serialdyn.dynamics.kernel import Kernel
 from serialdyn.dynamics.newton_euler import newton_euler_forces
 from serialdyn.jacobians import point_jacobian_0
 from serialdyn.kinematics import point_kinematics

@@ -32,7 +32,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from serialdyn.control._kernel import inverse_dynamics_one, jit, point_and_jacobian
+from serialdyn.dynamics.kernel import inverse_dynamics_one, jit, point_and_jacobian
 
 INTEGRAL_RATIO = 4.0
 """PID: the integral pole ``wi`` is ``wn`` divided by this, slow enough to leave the PD's
@@ -134,10 +134,9 @@ def control_tick(i, dt, kind, model, tool_body, tool_point, kp, kd, ki, limit,
     ``dq`` (n,); writes row ``i`` of the records (``deviation`` (N, 2), ``q_meas``, ``dq_meas``,
     ``q_ref``, ``dq_ref``, ``command``, ``ideal`` (N, n), ``saturated`` (N, n), ``correction`` (N, 3))
     and updates the controller ``state``; the last arguments are scratch."""
-    rev, rot, off, mass, com, inertia, gravity = model
     n = q.shape[0]
     # The tool's offset from the real seam, which the seam sensor sees.
-    point_and_jacobian(rev, rot, off, q, tool_body, tool_point, p, jac, a, r, work)
+    point_and_jacobian(model, q, tool_body, tool_point, p, jac, a, r, work)
     dn = 0.0
     db = 0.0
     for k in range(3):
@@ -177,20 +176,19 @@ def control_tick(i, dt, kind, model, tool_body, tool_point, kp, kd, ki, limit,
         q_ref[i, j] = q_prog[i, j] + s0
         dq_ref[i, j] = dq_prog[i, j] + s1
     # The ideal force: the model's inverse dynamics of the corrected reference.
-    inverse_dynamics_one(rev, rot, off, mass, com, inertia, gravity, q_ref[i], dq_ref[i], ddq_prog[i], ideal[i],
-                         a, r, work)
+    inverse_dynamics_one(model, q_ref[i], dq_ref[i], ddq_prog[i], ideal[i], a, r, work)
     qm = q_meas[i]
     dqm = dq_meas[i]
     if kind == 0:
         # M^(q_m) a + h^(q_m, dq_m) is the model's inverse dynamics at (q_m, dq_m, a): one recursion.
         for j in range(n):
             acc[j] = ddq_prog[i, j] + kd[j] * (dq_ref[i, j] - dqm[j]) + kp[j] * (q_ref[i, j] - qm[j])
-        inverse_dynamics_one(rev, rot, off, mass, com, inertia, gravity, qm, dqm, acc, command[i], a, r, work)
+        inverse_dynamics_one(model, qm, dqm, acc, command[i], a, r, work)
     else:
         if kind == 1:
             for j in range(n):
                 acc[j] = 0.0
-            inverse_dynamics_one(rev, rot, off, mass, com, inertia, gravity, qm, acc, acc, h, a, r, work)
+            inverse_dynamics_one(model, qm, acc, acc, h, a, r, work)
         for j in range(n):
             e = q_ref[i, j] - qm[j]
             u = kp[j] * e + kd[j] * (dq_ref[i, j] - dqm[j])

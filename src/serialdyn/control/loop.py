@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from serialdyn.control._kernel import jit
 from serialdyn.control.controllers import STATE_INT, control_tick
 from serialdyn.control.plant import Scratch, actuator_force, plant_rhs, rk4_period
+from serialdyn.dynamics.kernel import jit
 
 
 @dataclass

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from serialdyn.control._kernel import cholesky_solve, jit, mass_and_bias, point_and_jacobian
+from serialdyn.dynamics.kernel import cholesky_solve, jit, joints, mass_and_bias, point_and_jacobian
 from serialdyn.model import Body, BodyPoint, Robot, inertia_about_origin
 
 COULOMB_SMOOTHING = 1e-4
@@ -151,18 +151,17 @@ def plant_rhs(chain, viscous, coulomb, smoothing, tau, command, u0, s, force, fo
     """``dy = f(y)`` for ``y = [q, dq]`` (2n,) a time ``s`` into a period started with actuator forces
     ``u0`` under the held command (n,) and tool force (3,) in T0; the other arguments are scratch.
     Returns False if M is singular."""
-    rev, rot, off, mass, com, inertia, gravity = chain
-    n = rev.shape[0]
+    n = joints(chain)
     q = y[:n]
     dq = y[n:2 * n]
     if force[0] != 0.0 or force[1] != 0.0 or force[2] != 0.0:
-        point_and_jacobian(rev, rot, off, q, force_body, force_point, p, jac, a, r, work)
+        point_and_jacobian(chain, q, force_body, force_point, p, jac, a, r, work)
         for j in range(n):
             rhs[j] = jac[0, j] * force[0] + jac[1, j] * force[1] + jac[2, j] * force[2]
     else:
         for j in range(n):
             rhs[j] = 0.0
-    mass_and_bias(rev, rot, off, mass, com, inertia, gravity, q, dq, M, h, a, r, work)
+    mass_and_bias(chain, q, dq, M, h, a, r, work)
     actuator_force(tau, command, u0, s, ddq)
     for j in range(n):
         rhs[j] += ddq[j] - h[j] - viscous[j] * dq[j]

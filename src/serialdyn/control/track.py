@@ -17,12 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from serialdyn.control._kernel import Kernel, chain_arrays
 from serialdyn.control.controllers import Controller
 from serialdyn.control.loop import LoopInputs, MujocoPlant, Records, run_mujoco, run_rk4, run_solve_ivp
 from serialdyn.control.plant import COULOMB_SMOOTHING, Actuators, Friction, Payload, true_robot
 from serialdyn.control.scenario import DEFAULT, Direction, Integrator, Scenario
 from serialdyn.control.sensors import draw_noise
+from serialdyn.dynamics.kernel import Kernel, robot_tables
 from serialdyn.model import Robot
 
 SETTLING_BAND = 0.05
@@ -372,11 +372,11 @@ def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str |
     y0 = np.concatenate([q0, motion.dq[0], u0])
 
     c = np.ascontiguousarray
-    tick = (ctrl.kind.code, chain_arrays(model), int(pt.body), c(pt.position, dtype=float), kp, kd, ki,
+    tick = (ctrl.kind.code, robot_tables(model), int(pt.body), c(pt.position, dtype=float), kp, kd, ki,
             c(acts.limit, dtype=float), c(motion.q), c(motion.dq), c(motion.ddq), c(pinv), c(real), c(normal),
             c(binormal), c(res), c(noise.encoder), c(noise.velocity), c(noise.seam), int(every), int(lag),
             float(alpha), float(gain), float(sc.correction.rate_limit))
-    plant = (chain_arrays(plant_robot), c(friction.viscous, dtype=float), c(friction.coulomb, dtype=float),
+    plant = (robot_tables(plant_robot), c(friction.viscous, dtype=float), c(friction.coulomb, dtype=float),
              COULOMB_SMOOTHING, c(acts.time_constant, dtype=float))
     fp = model.tip_point
     inputs = LoopInputs(dt, tick, plant, force, int(fp.body), c(fp.position, dtype=float), y0, n)

@@ -2,11 +2,12 @@
 paper as one numba kernel, generic in the robot.
 
 The recursion is the one of :mod:`serialdyn.dynamics.virtual_powers` (same equations, same
-order of the bodies), written once as scalar loops over samples: the robot enters as arrays of
-numbers (joint types, constant rotations and offsets, masses, first moments, inertias about the
-frame origins, gravity), so a new robot needs no symbolic work and no compilation. The kernel is
-compiled once per machine and kept in numba's cache; it runs on all CPUs (``numba.prange`` over
-blocks of samples). It needs numba, the optional ``jit`` extra.
+order of the bodies), in the batch form of :mod:`serialdyn.dynamics.kernel`, the one home of the
+compiled recursion: the robot enters as its tables of numbers (joint types, constant rotations and
+offsets, masses, centres of mass, inertias about the frame origins, gravity), so a new robot needs
+no symbolic work and no compilation. The kernel is compiled once per machine and kept in numba's
+cache; it runs on all CPUs (``numba.prange`` over blocks of samples). It needs numba, the optional
+``jit`` extra.
 
 Two rewrites, exact in real arithmetic, make it cheaper than the literal recursion: the base
 moves with acceleration ``-g_0``, so that ``gamma_k0`` already includes the weight term
@@ -17,12 +18,10 @@ largest force).
 
 from __future__ import annotations
 
-import weakref
-
 import numpy as np
 
 from serialdyn.dynamics.common import JointForces, Method, check_finite
-from serialdyn.model import JointType, Robot
+from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
 from serialdyn.parallel import cpu_count
 from serialdyn.progress import waiting
@@ -33,16 +32,15 @@ class JitUnavailableError(ImportError):
 
 
 def _kernel():
-    try:
-        from serialdyn.dynamics import _rnea_numba
-    except ImportError as exc:
-        if exc.name != "numba":
-            raise
+    import importlib.util
+
+    if importlib.util.find_spec("numba") is None:
         raise JitUnavailableError(
             "the compiled recursion needs numba, the optional 'jit' extra (pip install 'serialdyn[jit]'); "
-            "method 'virtual-powers' computes the same forces without it"
-        ) from exc
-    return _rnea_numba
+            "method 'virtual-powers' computes the same forces without it")
+    from serialdyn.dynamics import kernel
+
+    return kernel
 
 
 def available() -> bool:
@@ -50,32 +48,6 @@ def available() -> bool:
     import importlib.util
 
     return importlib.util.find_spec("numba") is not None
-
-
-_CONSTANTS: dict[int, tuple[weakref.ref, tuple]] = {}
-
-
-def robot_arrays(robot: Robot) -> tuple[np.ndarray, ...]:
-    """The robot as the kernel takes it: ``revolute`` (n,) bool, ``rot`` (n, 3, 3), ``off``
-    (n, 3) m, ``mass`` (n,) kg, ``first`` (n, 3) kg m (m_k r_k^C), ``inertia`` (n, 3, 3) kg m²
-    about O_k, ``gravity`` (3,) m/s² in T0."""
-    entry = _CONSTANTS.get(id(robot))
-    if entry is not None and entry[0]() is robot:
-        return entry[1]
-    bodies = robot.bodies
-    arrays = (
-        np.array([b.joint is JointType.REVOLUTE for b in bodies], dtype=np.bool_),
-        np.ascontiguousarray([b.rotation for b in bodies], dtype=float).reshape(robot.n, 3, 3),
-        np.ascontiguousarray([b.offset for b in bodies], dtype=float).reshape(robot.n, 3),
-        np.array([b.mass for b in bodies], dtype=float),
-        np.ascontiguousarray([b.mass * np.asarray(b.com) for b in bodies], dtype=float).reshape(robot.n, 3),
-        np.ascontiguousarray([b.inertia for b in bodies], dtype=float).reshape(robot.n, 3, 3),
-        np.ascontiguousarray(robot.gravity, dtype=float),
-    )
-    key = id(robot)
-    _CONSTANTS[key] = (weakref.ref(robot), arrays)
-    weakref.finalize(robot, _CONSTANTS.pop, key, None)
-    return arrays
 
 
 def compiled_forces(robot: Robot, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray,
@@ -107,7 +79,7 @@ def compiled_forces(robot: Robot, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
     serial = workers == 1 or out.shape[0] <= kernel.BLOCK
     if out.size:
         function = kernel.forces_serial if serial else kernel.forces
-        args = (*arrays, *robot_arrays(robot), out) + (() if serial else (workers,))
+        args = (*arrays, kernel.robot_tables(robot), out) + (() if serial else (workers,))
         if function.signatures:
             function(*args)
         else:
@@ -145,4 +117,4 @@ def compiled_inverse_dynamics(robot: Robot, motion: Motion, threads: int | None 
     return JointForces.of(robot, motion.t, out, Method.COMPILED.value)
 
 
-__all__ = ["JitUnavailableError", "available", "compiled_forces", "compiled_inverse_dynamics", "robot_arrays"]
+__all__ = ["JitUnavailableError", "available", "compiled_forces", "compiled_inverse_dynamics"]
