@@ -20,7 +20,7 @@ from serialdyn.cli import main
 from serialdyn.dynamics import JointForces
 from serialdyn.figures import figure_bytes, render, ttr_figures, weld_figures
 from serialdyn.figures.check import drawn_texts, legends_over_data, overlapping_texts
-from serialdyn.figures.core import PNG_DPI, columns
+from serialdyn.figures.core import PNG_DPI, columns, window
 from serialdyn.figures.reduce import envelope
 from serialdyn.motion.seamfile import load_weld
 from serialdyn.robots import BUILTIN
@@ -95,8 +95,14 @@ def synthetic_ttr_case(n: int):
     Q += 1e-3 * rng.standard_normal(Q.shape)
     forces = JointForces(t, Q, "synthetic", ("lambda10", "lambda21", "phi32"))
     motion = SimpleNamespace(t=t, samples=n)
+
+    def window_forces(lo, hi):
+        s = window(t, lo, hi)
+        return JointForces(t[s], Q[s], "synthetic", forces.joint_names)
+
     return SimpleNamespace(params=TTRParameters(), span=Span.HALF, weaving=True, motion=motion, forces=forces,
-                           robot=ttr_robot())
+                           robot=ttr_robot(), curves=forces, samples=n, duration=float(t[-1]),
+                           window_forces=window_forces)
 
 
 def test_files_stay_under_2_mb_at_five_million_samples():

@@ -7,11 +7,20 @@ that evaluates the motion at given times (a seam with its time law, a spline, th
 samples and the forces, shape (N, n), are ever held whole. Every stage is element-wise in the
 samples, so the forces are the same bit for bit whatever the chunk and the threads (for a method
 whose value at a sample depends only on that sample, as all of serialdyn's do).
+
+For runs that keep no array of every sample, summaries gathered chunk by chunk, the same to the
+bit whatever the chunks: sums (:class:`BlockSum`), the samples a figure draws
+(:class:`EnvelopeSamples`), the singular instants of a Jacobian (:class:`SingularRuns`), and the
+time grid of ``np.linspace`` a chunk at a time (:func:`linspace_chunk`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections import deque
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
@@ -21,6 +30,8 @@ from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
 from serialdyn.parallel import cpu_count, run_chunks
 from serialdyn.progress import bar
+
+R = TypeVar("R")
 
 STREAM_CHUNK = 16384
 """Time samples per chunk: a chunk's motion and kinematics stay within a few MB (cache-sized),
@@ -103,4 +114,280 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
     return JointForces.of(robot, t, out, key.value)
 
 
-__all__ = ["STREAM_CHUNK", "stream_inverse_dynamics"]
+
+
+
+def ordered_map(fn: Callable[[int], R], starts: Sequence[int], threads: int | None = None) -> Iterator[R]:
+    """``fn(start)`` for every chunk, on up to ``threads`` threads (default: the CPUs), the results
+    yielded in order with at most two per thread computed ahead: for chunks consumed in order
+    (sums, a table written row after row) whose work NumPy runs without the GIL."""
+    workers = min(cpu_count() if threads is None else threads, len(starts))
+    if workers <= 1:
+        for start in starts:
+            yield fn(start)
+        return
+    with ThreadPoolExecutor(workers) as pool:
+        pending: deque = deque()
+        for start in starts:
+            pending.append(pool.submit(fn, start))
+            if len(pending) > 2 * workers:
+                yield pending.popleft().result()
+        while pending:
+            yield pending.popleft().result()
+
+# -- summaries accumulated chunk by chunk ----------------------------------------------------------
+
+def linspace_chunk(start: float, stop: float, samples: int, a: int, b: int) -> np.ndarray:
+    """``np.linspace(start, stop, samples)[a:b]``, the same to the bit, without the other samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> whole = np.linspace(0.0, 8.0, 1001)
+    >>> bool((np.concatenate([linspace_chunk(0.0, 8.0, 1001, a, min(a + 64, 1001))
+    ...                       for a in range(0, 1001, 64)]) == whole).all())
+    True
+    """
+    if samples == 1:
+        return np.full(b - a, float(start))
+    # np.linspace: arange(samples) * step + start, its last sample set to stop exactly.
+    step = (stop - start) / (samples - 1)
+    t = np.arange(a, b, dtype=float) * step + start
+    if b == samples and b > a:
+        t[-1] = stop
+    return t
+
+
+SUM_BLOCK = 4096
+"""Terms summed together by :class:`BlockSum` (NumPy's sum over a fixed block, the blocks exactly)."""
+
+
+class BlockSum:
+    """Sums of terms pushed in order in chunks, the same to the bit however the terms are chunked.
+
+    The terms go into fixed blocks of :data:`SUM_BLOCK` rows counted from the first term; each full
+    block is summed by NumPy, and the block sums are added exactly (``math.fsum``), so that the
+    result depends only on the terms, not on where the chunks start.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> terms = np.random.default_rng(1).normal(size=(10000, 2))
+    >>> a, b = BlockSum(2), BlockSum(2)
+    >>> a.add(terms)
+    >>> for k in range(0, 10000, 7):
+    ...     b.add(terms[k:k + 7])
+    >>> bool((a.total() == b.total()).all()), bool(np.allclose(a.total(), terms.sum(axis=0)))
+    (True, True)
+    """
+
+    def __init__(self, width: int, block: int = SUM_BLOCK) -> None:
+        self._buffer = np.zeros((block, width))
+        self._filled = 0
+        self._sums: list[np.ndarray] = []
+
+    def add(self, terms: np.ndarray) -> None:
+        """Push the terms (k, width), in order."""
+        block = self._buffer.shape[0]
+        k = 0
+        while k < len(terms):
+            take = min(block - self._filled, len(terms) - k)
+            self._buffer[self._filled:self._filled + take] = terms[k:k + take]
+            self._filled += take
+            k += take
+            if self._filled == block:
+                self._sums.append(self._buffer.sum(axis=0))
+                self._filled = 0
+
+    def total(self) -> np.ndarray:
+        """The sum of every term pushed, shape (width,)."""
+        import math
+
+        sums = [*self._sums, self._buffer[:self._filled].sum(axis=0)]
+        return np.array([math.fsum(s[j] for s in sums) for j in range(self._buffer.shape[1])])
+
+
+class EnvelopeSamples:
+    """The samples that a line drawn over ``columns`` pixel columns shows, gathered chunk by chunk.
+
+    For each series, each column of ``[x0, x1]`` keeps its first smallest and first largest
+    sample (as :func:`serialdyn.figures.reduce.envelope` over the whole series), and the first and
+    last samples are kept; :meth:`result` gives the union over the series, in time order, as
+    whole rows: every value kept is a sample of the run. Chunks must come in time order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.linspace(0.0, 1.0, 100001)
+    >>> y = np.column_stack([np.sin(40 * x), np.cos(7 * x)])
+    >>> acc = EnvelopeSamples(0.0, 1.0, 200, 2)
+    >>> for a in range(0, x.size, 3000):
+    ...     acc.add(x[a:a + 3000], y[a:a + 3000])
+    >>> xs, ys = acc.result()
+    >>> len(xs) <= 2 * (2 * 200 + 2), bool((ys.max(axis=0) == y.max(axis=0)).all())
+    (True, True)
+    """
+
+    def __init__(self, x0: float, x1: float, columns: int, width: int) -> None:
+        self.x0, self.x1, self.columns, self.width = float(x0), float(x1), int(columns), int(width)
+        self._x: list[np.ndarray] = []
+        self._y: list[np.ndarray] = []
+        self._count = 0
+
+    def _column(self, x: np.ndarray) -> np.ndarray:
+        if self.x1 <= self.x0:
+            return np.zeros(x.shape, dtype=np.int64)
+        return np.minimum(((x - self.x0) * (self.columns / (self.x1 - self.x0))).astype(np.int64), self.columns - 1)
+
+    @staticmethod
+    def _extremes(col: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """Per column run of ``col`` and per series, the first argmin and argmax (indices into y)."""
+        starts = np.flatnonzero(np.r_[True, col[1:] != col[:-1]])
+        seg = np.repeat(np.arange(starts.size), np.diff(np.r_[starts, len(col)]))
+        keep = []
+        for j in range(y.shape[1]):
+            for reduce in (np.minimum, np.maximum):
+                ext = reduce.reduceat(y[:, j], starts)
+                idx = np.flatnonzero(y[:, j] == ext[seg])
+                s = seg[idx]
+                keep.append(idx[np.r_[True, s[1:] != s[:-1]]])
+        return np.unique(np.concatenate(keep))
+
+    def add(self, x: np.ndarray, y: np.ndarray) -> None:
+        """Push the samples ``x`` (k,) and values ``y`` (k, width) that follow those pushed before."""
+        if len(x) == 0:
+            return
+        keep = np.unique(np.r_[self._extremes(self._column(x), y), 0, len(x) - 1])
+        self._x.append(x[keep])
+        self._y.append(y[keep])
+        self._count += 1
+        if self._count >= 64:
+            self._compact()
+
+    def _compact(self) -> None:
+        x, y = np.concatenate(self._x), np.concatenate(self._y)
+        keep = np.unique(np.r_[self._extremes(self._column(x), y), 0, len(x) - 1])
+        self._x, self._y, self._count = [x[keep]], [y[keep]], 1
+
+    def result(self) -> tuple[np.ndarray, np.ndarray]:
+        """The samples kept: ``x`` (K,) and ``y`` (K, width), in time order."""
+        if not self._x:
+            return np.empty(0), np.empty((0, self.width))
+        self._compact()
+        return self._x[0], self._y[0]
+
+
+
+@dataclass(frozen=True)
+class SingularInstants:
+    """Where a Jacobian loses rank along a streamed motion: what
+    :class:`serialdyn.jacobians.Singularities` tells, without its arrays of every sample.
+
+    Attributes
+    ----------
+    intervals : list of (float, float, int)
+        Runs of consecutive singular samples as ``(t_first, t_last, count)``, s.
+    instants : ndarray, shape (K,)
+        Time of the least-conditioned sample of each run, s.
+    near_instants : ndarray
+        Times of the interior local minima of the ratio below ``sqrt(rtol)`` that are not singular
+        samples, s.
+    rtol : float
+        The threshold of ``sigma_min / sigma_max``.
+    """
+
+    intervals: list[tuple[float, float, int]]
+    instants: np.ndarray
+    near_instants: np.ndarray
+    rtol: float
+
+
+class SingularRuns:
+    """:class:`SingularInstants` gathered from the ratio ``sigma_min / sigma_max`` chunk by chunk,
+    the same as :class:`serialdyn.jacobians.Singularities` of the whole motion.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.jacobians import Singularities
+    >>> t = np.linspace(0.0, 1.0, 101)
+    >>> ratio = np.abs(np.sin(7 * t)) + (np.abs(t - 0.5) < 0.02)
+    >>> runs = SingularRuns(1e-9)
+    >>> for a in range(0, 101, 10):
+    ...     runs.add(t[a:a + 10], ratio[a:a + 10])
+    >>> whole = Singularities(t, ratio, ratio <= 1e-9, 1e-9)
+    >>> got = runs.result()
+    >>> got.intervals == whole.intervals, bool((got.near_instants == whole.near_instants).all())
+    (True, True)
+    """
+
+    def __init__(self, rtol: float) -> None:
+        self.rtol = float(rtol)
+        self._runs: list[list] = []  # [t_first, t_last, count, min ratio, t at min ratio]
+        self._open = False
+        self._near: list[np.ndarray] = []
+        self._tail_t = np.empty(0)
+        self._tail_r = np.empty(0)
+        self._tail_s = np.empty(0, dtype=bool)
+
+    def add(self, t: np.ndarray, ratio: np.ndarray) -> None:
+        """Push the ratios (k,) at the times ``t`` (k,) that follow those pushed before."""
+        if len(t) == 0:
+            return
+        singular = ratio <= self.rtol
+        idx = np.flatnonzero(singular)
+        if idx.size:
+            for run in np.split(idx, np.flatnonzero(np.diff(idx) > 1) + 1):
+                k = run[np.argmin(ratio[run])]
+                if self._open and run[0] == 0:
+                    last = self._runs[-1]
+                    last[1], last[2] = float(t[run[-1]]), last[2] + run.size
+                    if ratio[k] < last[3]:
+                        last[3], last[4] = float(ratio[k]), float(t[k])
+                else:
+                    self._runs.append([float(t[run[0]]), float(t[run[-1]]), int(run.size), float(ratio[k]),
+                                       float(t[k])])
+        self._open = bool(singular[-1])
+        # Interior minima need both neighbours: the last two samples wait for the next chunk.
+        bt, br, bs = (np.r_[self._tail_t, t], np.r_[self._tail_r, ratio], np.r_[self._tail_s, singular])
+        if br.size >= 3:
+            inner = (br[1:-1] <= br[:-2]) & (br[1:-1] < br[2:]) & (br[1:-1] <= np.sqrt(self.rtol))
+            self._near.append(bt[1:-1][inner & ~bs[1:-1]])
+        self._tail_t, self._tail_r, self._tail_s = bt[-2:], br[-2:], bs[-2:]
+
+    def result(self) -> SingularInstants:
+        near = np.concatenate(self._near) if self._near else np.empty(0)
+        return SingularInstants([(a, b, n) for a, b, n, _, _ in self._runs],
+                                np.array([r[4] for r in self._runs]), near, self.rtol)
+
+
+
+def small_ratio(jacobian: np.ndarray, floor: float) -> np.ndarray:
+    """``sigma_min / sigma_max`` of a batch of square Jacobians (N, m, m) where it may be below
+    ``floor``, and a lower bound of it, at least ``floor``, elsewhere.
+
+    The bound ``|det J| / ||J||_F^m`` (the product of the singular values over a power of the
+    largest) spares the singular value decomposition, a microsecond per sample, at the samples far
+    from a singularity; what is decided below ``floor`` (singular samples, near-singular minima)
+    is decided as with every ratio exact.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> J = np.array([np.eye(3), np.diag([1.0, 1.0, 1e-12])])
+    >>> small_ratio(J, 1e-4)
+    array([1.9245009e-01, 1.0000000e-12])
+    """
+    m = jacobian.shape[-1]
+    if jacobian.ndim != 3 or jacobian.shape[-2] != m:
+        raise ValueError(f"expected square Jacobians (N, m, m), got shape {jacobian.shape}")
+    norm = np.sqrt(np.einsum("kij,kij->k", jacobian, jacobian))
+    ratio = np.divide(np.abs(np.linalg.det(jacobian)), norm**m, out=np.zeros(len(norm)), where=norm > 0)
+    near = np.flatnonzero(ratio < floor)
+    if near.size:
+        sv = np.linalg.svd(jacobian[near], compute_uv=False)
+        ratio[near] = np.divide(sv[:, -1], sv[:, 0], out=np.zeros(near.size), where=sv[:, 0] > 0)
+    return ratio
+
+__all__ = ["STREAM_CHUNK", "SUM_BLOCK", "BlockSum", "EnvelopeSamples", "SingularInstants", "SingularRuns",
+           "linspace_chunk", "ordered_map", "small_ratio", "stream_inverse_dynamics"]

@@ -15,7 +15,7 @@ from serialdyn.progress import waiting
 from serialdyn.report.options import add_html_argument, finish
 from serialdyn.resources import check_memory
 from serialdyn.robots.ttr import ParameterError, Span, TTRParameters
-from serialdyn.robots.ttr.case import paper_case
+from serialdyn.robots.ttr.case import WHOLE_SAMPLES, paper_case
 
 DEFAULT_OUT = Path("out/ttr")
 
@@ -75,15 +75,18 @@ def run(args: argparse.Namespace) -> int:
     if args.samples is not None and args.samples < 1:
         raise CommandError(f"--samples: expected a whole number >= 1, got {args.samples}")
     if args.samples is not None:
-        check_memory(args.samples, 3, "--samples")
+        # A longer case keeps no array of every sample: its memory stops growing there.
+        check_memory(min(args.samples, WHOLE_SAMPLES), 3, "--samples")
+        if args.html and args.samples > WHOLE_SAMPLES:
+            raise CommandError(f"--html: the report holds every sample of the table; it takes at most "
+                               f"{WHOLE_SAMPLES} samples (got --samples {args.samples})")
     try:
         check_writable(args.out)
     except OutputError as exc:
         raise CommandError(str(exc)) from None
-    with waiting("computing the case"):
-        case = paper_case(params, Span(args.span), not args.no_weaving, args.samples)
+    case = paper_case(params, Span(args.span), not args.no_weaving, args.samples)
     try:
-        with waiting(f"writing the table and figures into {args.out}"):
+        with waiting(f"drawing the figures and writing into {args.out}"):
             files = finish(case.files(formats=args.formats, table_format=args.table_format), partial(ttr_scene, case),
                            args.html)
             written = write_folder(args.out, files)

@@ -16,7 +16,6 @@ from serialdyn.figures.core import (
     series,
     time_axis,
     unit_label,
-    window,
 )
 from serialdyn.model import joint_units
 
@@ -36,10 +35,10 @@ def is_papers_case(case) -> bool:
 
 def case_text(case) -> str:
     """The case in words: span, time, weave, samples."""
-    p, t = case.params, case.motion.t
+    p = case.params
     weave = (f"weaving on (φ32* = {p.phi_star:g} rad, ν = {p.nu:g} 1/s)" if case.weaving
              else "weaving off (φ32 = 0)")
-    return f"{case.span.value} ellipse, 0 ≤ t ≤ {t[-1]:g} s, {weave}, {case.motion.samples} samples"
+    return f"{case.span.value} ellipse, 0 ≤ t ≤ {case.duration:g} s, {weave}, {case.samples} samples"
 
 
 def _weave_cycle(case) -> float | None:
@@ -48,7 +47,7 @@ def _weave_cycle(case) -> float | None:
 
 def _panel(fig: Figure, ax, case, j: int, label: bool, detail_ax=None) -> None:
     names, units = _names(case)
-    t, y = case.forces.t, case.forces.Q[:, j]
+    t, y = case.curves.t, case.curves.Q[:, j]
     series(ax, t, y, color=color(j), linewidth=1.3)
     ax.axhline(0.0, color="0.5", linewidth=0.6)
     time_axis(ax, t, label)
@@ -58,10 +57,14 @@ def _panel(fig: Figure, ax, case, j: int, label: bool, detail_ax=None) -> None:
         ax.axvspan(lo, hi, color="0.85", zorder=0)
 
 
+def detail(case) -> tuple[float, float] | None:
+    """The time window of the detail panels, s, or None when the weave cycles can be read whole."""
+    return detail_window(case.curves.t, _weave_cycle(case), case.curves.Q[:, -1])
+
+
 def _with_details(fig: Figure, case, rows: int, height_ratios=None):
     """Axes for ``rows`` panels over time, with a detail column when the weave merges into a band."""
-    t = case.forces.t
-    win = detail_window(t, _weave_cycle(case), case.forces.Q[:, -1])
+    win = detail(case)
     if win is None:
         axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
         return axes, None, None
@@ -74,9 +77,8 @@ def _with_details(fig: Figure, case, rows: int, height_ratios=None):
 
 
 def _detail(ax, case, j: int, win: tuple[float, float], label: bool) -> None:
-    t = case.forces.t
-    s = window(t, *win)
-    ax.plot(t[s], case.forces.Q[s, j], color=color(j), linewidth=1.3)
+    near = case.window_forces(*win)
+    series(ax, near.t, near.Q[:, j], color=color(j), linewidth=1.3)
     ax.set_xlim(*win)
     ax.grid(True, alpha=0.3)
     ax.set_title("detail" if j == 0 or not label else "", fontsize="small")
@@ -86,7 +88,7 @@ def _detail(ax, case, j: int, win: tuple[float, float], label: bool) -> None:
 
 def forces_figure(case) -> Figure:
     """f10, f21 and m32 over time, one panel each, sharing the time axis."""
-    n = case.forces.Q.shape[1]
+    n = case.curves.Q.shape[1]
     fig = new_figure(6.4, 1.9 * n + 1.2)
     main, details, win = _with_details(fig, case, n)
     for j in range(n):
@@ -122,4 +124,4 @@ def ttr_figures(case) -> dict[str, FigureJob]:
     return jobs
 
 
-__all__ = ["case_text", "force_figure", "forces_figure", "is_papers_case", "ttr_figures"]
+__all__ = ["case_text", "detail", "force_figure", "forces_figure", "is_papers_case", "ttr_figures"]

@@ -32,6 +32,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 
@@ -301,9 +302,12 @@ def _fsync_dir(path: Path) -> None:
             os.close(fd)
 
 
-def _write(path: Path, content: bytes) -> None:
+def _write(path: Path, content: bytes | Callable[[BinaryIO], object]) -> None:
     with open(path, "wb") as fh:
-        fh.write(content)
+        if callable(content):
+            content(fh)
+        else:
+            fh.write(content)
         fh.flush()
         os.fsync(fh.fileno())
 
@@ -337,8 +341,12 @@ def _link_tree(source: Path, dest: Path) -> None:
                 shutil.copy2(entry.path, dest / entry.name)
 
 
-def write_folder(out_dir: Path, files: Mapping[str, bytes], keep: Sequence[str] = ()) -> list[Path]:
+def write_folder(out_dir: Path, files: Mapping[str, bytes | Callable[[BinaryIO], object]],
+                 keep: Sequence[str] = ()) -> list[Path]:
     """Replace the folder ``out_dir`` whole by one holding ``files`` (name -> content).
+
+    A content is the file's bytes, or a function that writes them into the open binary file it
+    is given (a table too long to hold in memory, written as it is computed).
 
     ``keep`` names sub-folders of the old ``out_dir`` that the new one takes over as they are (a
     sweep's streamed dataset). Returns the paths of the files written (the marker :data:`MARKER` is

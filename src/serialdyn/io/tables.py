@@ -15,13 +15,17 @@ so a table of 5e6 rows and 26 columns is written with a few MB beside its column
 - ``npz``: one array per column (``np.load(path)[name]``), plus ``__units__`` where units are given.
 
 Every format reads back to the same doubles bit for bit (in CSV, -0.0 as 0.0).
+
+:func:`write_chunks` writes a table whose rows come in chunks as they are computed (a run too long
+to hold its table), holding a few chunks at a time.
 """
 
 from __future__ import annotations
 
 import io
 import os
-from collections.abc import Sequence
+import shutil
+from collections.abc import Iterable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import BinaryIO
@@ -125,9 +129,7 @@ def _write(fh: BinaryIO, names, columns, fmt, units, chunk, threads) -> None:
         return
     import pyarrow as pa
 
-    fields = [pa.field(n, pa.float64(), metadata=None if units is None else {"unit": u})
-              for n, u in zip(names, units if units is not None else [None] * len(names), strict=True)]
-    schema = pa.schema(fields)
+    schema = _schema(pa, names, units)
 
     def batch(start: int, text: bool = False):
         # In text, adding 0.0 turns -0.0 into 0.0, which readers of the table would take for a sign.
@@ -171,6 +173,129 @@ def _write(fh: BinaryIO, names, columns, fmt, units, chunk, threads) -> None:
             fh.write(future.result())
 
 
+def write_chunks(fh: BinaryIO, names: Sequence[str], chunks: Iterable[Sequence[np.ndarray]], fmt: str = "csv",
+                 units: Sequence[str] | None = None, threads: int | None = None) -> int:
+    """Write a table whose rows come in chunks, each chunk formatted and written as it comes.
+
+    For tables too long to hold whole: only a few chunks are held at a time (npz: its columns go
+    through temporary files, since each column is stored whole). The values read back as with
+    :func:`write_table`; a CSV is formatted by pyarrow whatever its size.
+
+    Parameters
+    ----------
+    fh : binary file
+    names : sequence of str
+        Column names, as in the header row.
+    chunks : iterable of sequences of arrays (k,)
+        The rows in order, each chunk one array per column, of one length ``k`` (which may vary
+        from chunk to chunk).
+    fmt : {"csv", "parquet", "npz"}
+    units : sequence of str, optional
+        Unit of each column (Parquet field metadata, npz ``__units__``).
+    threads : int, optional
+        Threads that format CSV chunks (default: the CPUs available).
+
+    Returns
+    -------
+    int
+        The rows written.
+
+    Examples
+    --------
+    >>> import io
+    >>> import numpy as np
+    >>> sink = io.BytesIO()
+    >>> chunks = ([np.arange(a, a + 3.0), np.arange(a, a + 3.0) ** 2] for a in (0, 3))
+    >>> write_chunks(sink, ["t", "y"], chunks, "csv")
+    6
+    >>> sink.getvalue().decode().splitlines()[:3]
+    ['t,y', '0,0', '1,1']
+    """
+    check_format(fmt)
+    names = list(names)
+    for name in names:
+        _csv_name(name)
+
+    def checked() -> Iterator[list[np.ndarray]]:
+        for columns in chunks:
+            yield _columns(names, list(columns), units)
+
+    if fmt == "npz":
+        return _npz_chunks(fh, names, checked(), units)
+    import pyarrow as pa
+
+    schema = _schema(pa, names, units)
+    rows = 0
+    if fmt == "parquet":
+        import pyarrow.parquet as pq
+
+        with pq.ParquetWriter(fh, schema, use_dictionary=False, compression="snappy") as writer:
+            for arrays in checked():
+                writer.write_batch(pa.record_batch(arrays, schema=schema))
+                rows += len(arrays[0])
+            if not rows:
+                writer.write_table(schema.empty_table())
+        return rows
+    import pyarrow.csv as pcsv
+
+    options = pcsv.WriteOptions(include_header=False, quoting_style="none")
+
+    def text(arrays: list[np.ndarray]) -> bytes:
+        sink = pa.BufferOutputStream()
+        # Adding 0.0 turns -0.0 into 0.0, which readers of the table would take for a sign.
+        batch = pa.record_batch([a + 0.0 for a in arrays], schema=schema)
+        pcsv.write_csv(pa.Table.from_batches([batch]), sink, options)
+        return sink.getvalue().to_pybytes()
+
+    fh.write((",".join(names) + "\n").encode())
+    workers = max(1, cpu_count() if threads is None else threads)
+    # pyarrow formats without the GIL while the next chunks are computed; written in order.
+    with ThreadPoolExecutor(workers) as pool:
+        pending = []
+        for arrays in checked():
+            rows += len(arrays[0])
+            pending.append(pool.submit(text, arrays))
+            while len(pending) > workers:
+                fh.write(pending.pop(0).result())
+        for future in pending:
+            fh.write(future.result())
+    return rows
+
+
+def _npz_chunks(fh: BinaryIO, names: list[str], chunks: Iterator[list[np.ndarray]],
+                units: Sequence[str] | None) -> int:
+    import tempfile
+    import zipfile
+
+    rows = 0
+    with tempfile.TemporaryDirectory(prefix="serialdyn-npz-") as tmp:
+        raw = [open(Path(tmp) / f"{k}.raw", "wb") for k in range(len(names))]
+        try:
+            for arrays in chunks:
+                rows += len(arrays[0])
+                for out, a in zip(raw, arrays, strict=True):
+                    out.write(np.ascontiguousarray(a, dtype="<f8").tobytes())
+        finally:
+            for out in raw:
+                out.close()
+        with zipfile.ZipFile(fh, "w", zipfile.ZIP_STORED, allowZip64=True) as zf:
+            for k, name in enumerate(names):
+                with zf.open(f"{name}.npy", "w", force_zip64=True) as entry:
+                    np.lib.format.write_array_header_1_0(
+                        entry, {"descr": "<f8", "fortran_order": False, "shape": (rows,)})
+                    with open(Path(tmp) / f"{k}.raw", "rb") as src:
+                        shutil.copyfileobj(src, entry, 1 << 20)
+            if units is not None:
+                with zf.open("__units__.npy", "w") as entry:
+                    np.lib.format.write_array(entry, np.array(list(units)))
+    return rows
+
+
+def _schema(pa, names: Sequence[str], units: Sequence[str] | None):
+    return pa.schema([pa.field(n, pa.float64(), metadata=None if units is None else {"unit": u})
+                      for n, u in zip(names, units if units is not None else [None] * len(names), strict=True)])
+
+
 def _csv_name(name: str) -> str:
     if any(c in name for c in ',"\n\r'):
         raise TableError(f"table: column name {name!r} cannot be a CSV header cell (comma, quote or newline)")
@@ -199,4 +324,5 @@ def read_table(path: str | os.PathLike) -> dict[str, np.ndarray]:
     return {n: table.column(n).to_numpy() for n in table.column_names}
 
 
-__all__ = ["FORMATS", "TABLE_CHUNK", "TableError", "check_format", "read_table", "table_bytes", "write_table"]
+__all__ = ["FORMATS", "TABLE_CHUNK", "TableError", "check_format", "read_table", "table_bytes", "write_chunks",
+           "write_table"]
