@@ -75,7 +75,14 @@ _HEADER = "# serialdyn generated kernel"
 
 
 class JitUnavailableError(ImportError):
-    """The numba backend was asked for but numba is not installed."""
+    """The numba backend was asked for but numba is not installed.
+
+    Examples
+    --------
+    >>> from serialdyn.codegen import JitUnavailableError
+    >>> issubclass(JitUnavailableError, ImportError)  # raised by backend="numba" without numba
+    True
+    """
 
 
 # --- operation counts ----------------------------------------------------------------------------
@@ -96,6 +103,13 @@ class OpCount:
         Calls of sin and cos.
     other : int
         Calls of other functions (sqrt, exp, ...).
+
+    Examples
+    --------
+    >>> from serialdyn.codegen import OpCount
+    >>> count = OpCount(additions=7, multiplications=15, trig=2)
+    >>> count.total
+    24
     """
 
     additions: int = 0
@@ -156,6 +170,13 @@ def recursion_op_count(robot: Robot) -> OpCount:
     ``virtual_powers_components`` evaluate them), counted on an instrumented scalar.
 
     The operations between constants of the robot (done once, not per sample) are not counted.
+
+    Examples
+    --------
+    >>> from serialdyn.codegen import recursion_op_count
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> recursion_op_count(ttr_robot())
+    OpCount(additions=19, multiplications=33, divisions=0, negations=16, trig=2, other=0)
     """
     tally: Counter = Counter()
 
@@ -175,7 +196,17 @@ def recursion_op_count(robot: Robot) -> OpCount:
 @dataclass(frozen=True)
 class Argument:
     """An input array of a kernel: ``symbols`` are its columns (SymPy symbols for
-    :func:`expression_kernel`, or names); one symbol with ``vector=False``: an array (N,)."""
+    :func:`expression_kernel`, or names); one symbol with ``vector=False``: an array (N,).
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument
+    >>> q = Argument("q", sympy.symbols("q1 q2"))
+    >>> t = Argument("t", (sympy.Symbol("t"),), vector=False)
+    >>> q.width, t.width, t.vector
+    (2, 1, False)
+    """
 
     name: str
     symbols: tuple[Any, ...]
@@ -204,7 +235,19 @@ _UFUNC_OF = {v: k for k, v in _UFUNCS.items()}
 class ScalarProgram:
     """Straight-line code on scalars: value ``k`` is input column ``k`` (the columns of the
     ``arguments`` in order) for ``k < inputs``, else the result of ``operations[k - inputs]``,
-    each an operation name of :data:`OPERATIONS` and its operands; then one operand per output."""
+    each an operation name of :data:`OPERATIONS` and its operands; then one operand per output.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, scalar_program
+    >>> x, y = sympy.symbols("x y")
+    >>> program = scalar_program([sympy.sin(x) * y + sympy.sin(x), sympy.sin(x)**2], [Argument("v", (x, y))])
+    >>> program.inputs, program.operations  # sin(x) once, as value 2
+    (2, (('sin', (0,)), ('mul', (1, 2)), ('add', (2, 3)), ('mul', (2, 2))))
+    >>> program.outputs
+    (4, 5)
+    """
 
     arguments: tuple[Argument, ...]
     operations: tuple[tuple[str, tuple[Operand, ...]], ...]
@@ -418,7 +461,20 @@ def _sympy_operands(exprs: Sequence[Any], builder: _Builder, columns: dict) -> l
 
 def scalar_program(outputs: Sequence[Any], arguments: Sequence[Argument]) -> ScalarProgram:
     """The scalar program of SymPy expressions of the ``arguments``' symbols: each distinct
-    subexpression computed once (common-subexpression elimination), constants folded."""
+    subexpression computed once (common-subexpression elimination), constants folded.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, scalar_program
+    >>> x, y = sympy.symbols("x y")
+    >>> [name for name, _ in scalar_program([sympy.cos(x) * y, sympy.cos(x) + y], [Argument("v", (x, y))]).operations]
+    ['cos', 'mul', 'add']
+    >>> scalar_program([x * y], [Argument("v", (x,))])
+    Traceback (most recent call last):
+    ...
+    ValueError: the outputs depend on y, which are not among the kernel's inputs
+    """
     columns = {s: k for k, s in enumerate(s for a in arguments for s in a.symbols)}
     builder = _Builder(len(columns))
     return builder.program(arguments, _sympy_operands(outputs, builder, columns))
@@ -429,7 +485,17 @@ _KINDS = {"add": "add", "sub": "add", "mul": "mul", "div": "div", "neg": "neg", 
 
 
 def program_op_count(program: ScalarProgram) -> OpCount:
-    """Operations per sample of the generated code, as printed."""
+    """Operations per sample of the generated code, as printed.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, program_op_count, scalar_program
+    >>> x, y = sympy.symbols("x y")
+    >>> program = scalar_program([sympy.sin(x) * y + sympy.sin(x), sympy.sin(x)**2], [Argument("v", (x, y))])
+    >>> program_op_count(program)  # one sine, shared
+    OpCount(additions=1, multiplications=2, divisions=0, negations=0, trig=1, other=0)
+    """
     return OpCount.of(Counter(_KINDS.get(name, "other") for name, _ in program.operations))
 
 
@@ -474,7 +540,9 @@ def _input_lines(program: ScalarProgram, numba: bool, indent: str) -> list[str]:
 def numpy_source(program: ScalarProgram) -> str:
     """``evaluate(*arrays, out)``: vectorised over a chunk of samples. Vector arguments come
     joint-major, shape (width, N); scalar arguments (N,); ``out`` has shape (N, outputs).
-    Each intermediate array is freed after its last use."""
+    Each intermediate array is freed after its last use.
+
+    """
     names = _names(program)
     base = program.inputs
     last: dict[int, int] = {}
@@ -570,6 +638,15 @@ def numba_source(program: ScalarProgram) -> str:
     vector inputs are transposed to rows, and it is a function of its own (the same loop written
     in the body of the ``prange`` loop is not vectorised, with numba 0.68). Sines and cosines come
     in pairs from :func:`~serialdyn._fasttrig.sincos_in_range`, without branches.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, numba_source, scalar_program
+    >>> x, y = sympy.symbols("x y")
+    >>> source = numba_source(scalar_program([sympy.sin(x) * y], [Argument("v", (x, y))]))
+    >>> "def evaluate(v, out):" in source, "numba.prange" in source, "sincos_in_range" in source
+    (True, True, True)
     """
     args = ", ".join(a.name for a in program.arguments)
     first = program.arguments[0].name
@@ -599,7 +676,18 @@ def numba_source(program: ScalarProgram) -> str:
 # --- cache --------------------------------------------------------------------------------------
 
 def cache_dir(path: str | os.PathLike | None = None) -> Path:
-    """The kernel cache: ``path``, else ``$SERIALDYN_CACHE``, else ``~/.cache/serialdyn``."""
+    """The kernel cache: ``path``, else ``$SERIALDYN_CACHE``, else ``~/.cache/serialdyn``.
+
+    Examples
+    --------
+    >>> import os
+    >>> from serialdyn.codegen import CACHE_ENV, cache_dir
+    >>> cache_dir("kernels").name, CACHE_ENV
+    ('kernels', 'SERIALDYN_CACHE')
+    >>> cache_dir() == (cache_dir(os.environ[CACHE_ENV]) if CACHE_ENV in os.environ
+    ...                 else cache_dir(os.path.expanduser("~/.cache/serialdyn")))
+    True
+    """
     if path is not None:
         return Path(path)
     env = os.environ.get(CACHE_ENV)
@@ -694,6 +782,24 @@ class Kernel:
         ``"cache"`` or ``"generated"``.
     reason : str
         Why it was generated (``"not cached"``, ``"checksum mismatch ..."``), empty when cached.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, expression_kernel
+    >>> cache = tempfile.TemporaryDirectory()
+    >>> x, y = sympy.symbols("x y")
+    >>> kernel = expression_kernel("demo", [x * y, x + y], [Argument("v", (x, y))], directory=cache.name)
+    >>> kernel.origin, kernel.reason, kernel.arguments, kernel.outputs
+    ('generated', 'not cached', (('v', 2),), 2)
+    >>> print(kernel(np.array([[1.0, 2.0], [3.0, 4.0]])))  # (N, width) in, (N, outputs) out
+    [[ 2.  3.]
+     [12.  7.]]
+    >>> expression_kernel("demo", [x * y, x + y], [Argument("v", (x, y))], directory=cache.name).origin
+    'cache'
+    >>> cache.cleanup()
     """
 
     name: str
@@ -875,6 +981,22 @@ def expression_kernel(name: str, outputs: Sequence[Any], arguments: Sequence[Arg
     arguments : sequence of Argument
         ``Argument("q", (q1, q2, q3))`` for an input (N, 3); ``Argument("t", (t,), vector=False)``
         for an input (N,).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, expression_kernel
+    >>> cache = tempfile.TemporaryDirectory()
+    >>> t, w = sympy.symbols("t w")
+    >>> kernel = expression_kernel("swing", [0.02 * (1 - sympy.cos(sympy.pi * t))], [Argument("t", (t,), vector=False)],
+    ...                            directory=cache.name)
+    >>> print(kernel(np.array([0.0, 0.5, 1.0])).round(6))  # the paper's weave, rad
+    [[0.  ]
+     [0.02]
+     [0.04]]
+    >>> cache.cleanup()
     """
     import sympy
 
@@ -891,7 +1013,16 @@ def expression_kernel(name: str, outputs: Sequence[Any], arguments: Sequence[Arg
 
 def robot_description(robot: Robot) -> dict:
     """Everything numeric that the inverse dynamics of ``robot`` depends on, exactly (floats
-    as their shortest round-trip repr)."""
+    as their shortest round-trip repr).
+
+    Examples
+    --------
+    >>> from serialdyn.codegen import robot_description
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> description = robot_description(ttr_robot())
+    >>> description["gravity"], [b["joint"] for b in description["bodies"]], description["bodies"][2]["mass"]
+    ([0.0, 0.0, -9.81], ['prismatic', 'prismatic', 'revolute'], 1.5)
+    """
     def arr(x):
         return np.asarray(x, dtype=float).tolist()
 
@@ -922,6 +1053,16 @@ def inverse_dynamics_program(robot: Robot) -> ScalarProgram:
     (:class:`serialdyn._vec.Tape`): the program is the operations it performs after the exact
     zeros and ones of the robot are skipped, each distinct one once, with constants folded. No
     SymPy is involved, so its cost is that of one evaluation of the recursion in Python.
+
+    Examples
+    --------
+    >>> from serialdyn.codegen import inverse_dynamics_program, program_op_count
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> program = inverse_dynamics_program(ttr_robot())
+    >>> [a.name for a in program.arguments], len(program.outputs)
+    (['q', 'dq', 'ddq'], 3)
+    >>> program_op_count(program)
+    OpCount(additions=8, multiplications=15, divisions=0, negations=1, trig=2, other=0)
     """
     from serialdyn.resources import check_symbolic_size
 
@@ -970,6 +1111,18 @@ def inverse_dynamics_kernel(robot: Robot, directory: str | os.PathLike | None = 
 
     The key is computed from :func:`robot_description` alone, so a cached kernel loads without
     any symbolic work.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from serialdyn.codegen import inverse_dynamics_kernel
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> cache = tempfile.TemporaryDirectory()
+    >>> kernel = inverse_dynamics_kernel(ttr_robot(), cache.name)
+    >>> motion = ttr_motion(samples=5)
+    >>> print(kernel(motion.q, motion.dq, motion.ddq)[0].round(6))  # f10, f21 (N), m32 (N m) at t = 0
+    [-0.022207  0.030843  0.002221]
+    >>> cache.cleanup()
     """
     return _invdyn_kernel(robot, directory, load=True)
 
@@ -983,7 +1136,21 @@ def _invdyn_kernel(robot: Robot, directory, load: bool) -> Kernel:
 def cached_inverse_dynamics_kernel(robot: Robot, backend: str = "numba",
                                    directory: str | os.PathLike | None = None) -> Kernel | None:
     """The generated inverse-dynamics kernel of ``robot`` if its ``backend`` variant is in the
-    cache, else None; nothing is generated."""
+    cache, else None; nothing is generated.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from serialdyn.codegen import cached_inverse_dynamics_kernel, inverse_dynamics_kernel
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> cache = tempfile.TemporaryDirectory()
+    >>> cached_inverse_dynamics_kernel(ttr_robot(), "numpy", cache.name) is None  # nothing generated
+    True
+    >>> _ = inverse_dynamics_kernel(ttr_robot(), cache.name)
+    >>> cached_inverse_dynamics_kernel(ttr_robot(), "numpy", cache.name).origin
+    'cache'
+    >>> cache.cleanup()
+    """
     kernel = _invdyn_kernel(robot, directory, load=False)
     path = kernel.numba_path if backend == "numba" else kernel.numpy_path
     return kernel if _check_file(path, kernel.key) is None else None
@@ -1008,6 +1175,22 @@ def generated_inverse_dynamics(robot: Robot, motion: Motion, backend: str = "num
     -------
     JointForces
         ``Q`` of shape (N, n), in N or N m.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from serialdyn.codegen import generated_inverse_dynamics
+    >>> from serialdyn.dynamics import virtual_powers
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> cache = tempfile.TemporaryDirectory()
+    >>> robot, motion = ttr_robot(), ttr_motion(samples=5)
+    >>> forces = generated_inverse_dynamics(robot, motion, directory=cache.name)
+    >>> forces.method, forces.Q.shape
+    ('generated', (5, 3))
+    >>> bool(np.allclose(forces.Q, virtual_powers(robot, motion).Q, rtol=1e-12, atol=1e-15))  # the recursion's
+    True
+    >>> cache.cleanup()
     """
     motion.require_joints(robot)
     kernel = inverse_dynamics_kernel(robot, directory)
