@@ -388,7 +388,20 @@ def tape_program(tape: V.Tape, leaves: Sequence[V.Traced], outputs: Sequence[Any
                  arguments: Sequence[Argument]) -> ScalarProgram:
     """The scalar program of ``outputs``, traced variables of ``tape`` (or numbers) that depend on
     ``leaves``, the input columns of ``arguments`` in order. No SymPy: the operations are those
-    the numeric code performed, with constants folded (see :class:`_Builder`)."""
+    the numeric code performed, with constants folded (see :class:`_Builder`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn import _vec as V
+    >>> from serialdyn.codegen import Argument, tape_program
+    >>> tape = V.Tape()
+    >>> x, y = tape.variable(), tape.variable()
+    >>> s = np.sin(x)
+    >>> program = tape_program(tape, [x, y], [2.0 * (3.0 * s) + s * y, -(s * y)], [Argument("v", ("x", "y"))])
+    >>> program.operations  # 6 sin(x) + sin(x) y, then -(sin(x) y): the product once
+    (('sin', (0,)), ('mul', (6.0, 2)), ('mul', (1, 2)), ('add', (3, 4)), ('neg', (4,)))
+    """
     builder = _Builder(len(leaves))
     operand = _replay(tape, builder, {leaf.index: k for k, leaf in enumerate(leaves)})
     return builder.program(arguments, [operand(o) for o in outputs])
@@ -542,6 +555,20 @@ def numpy_source(program: ScalarProgram) -> str:
     joint-major, shape (width, N); scalar arguments (N,); ``out`` has shape (N, outputs).
     Each intermediate array is freed after its last use.
 
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sympy
+    >>> from serialdyn.codegen import Argument, numpy_source, scalar_program
+    >>> x, y = sympy.symbols("x y")
+    >>> source = numpy_source(scalar_program([x * y, x + y], [Argument("v", (x, y))]))
+    >>> namespace = {}
+    >>> exec(source, namespace)
+    >>> out = np.empty((2, 2))
+    >>> namespace["evaluate"](np.array([[1.0, 3.0], [2.0, 4.0]]), out)  # v joint-major: (width, N)
+    >>> print(out)
+    [[ 2.  3.]
+     [12.  7.]]
     """
     names = _names(program)
     base = program.inputs
@@ -1078,7 +1105,21 @@ def motion_law_program(robot: Robot, law: Any) -> ScalarProgram:
     """The actuator forces of ``robot`` along a motion law in closed form of t, as a scalar
     program of t: the law's joint expressions (a :class:`serialdyn.symbolic.MotionLaw`, SymPy
     expressions of ``law.t`` and their exact derivatives) fused with the recursion of
-    eq. (3)-(21), run on them as in :func:`inverse_dynamics_program`."""
+    eq. (3)-(21), run on them as in :func:`inverse_dynamics_program`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import sympy
+    >>> from serialdyn import Body, Robot
+    >>> from serialdyn.codegen import motion_law_program
+    >>> from serialdyn.symbolic import MotionLaw
+    >>> t = sympy.Symbol("t")
+    >>> lift = Robot("lift", (Body("slide", "prismatic", mass=2.0),), gravity=[0.0, 0.0, -9.81])
+    >>> program = motion_law_program(lift, MotionLaw(t, (t**2,)))  # q = t^2: Q = 2 (2 + 9.81)
+    >>> program.operations, program.outputs
+    ((), (23.62,))
+    """
     if len(law.q) != robot.n:
         raise ValueError(f"motion law has {len(law.q)} joint expressions, robot {robot.name!r} has {robot.n} joints")
     builder = _Builder(1)
@@ -1100,6 +1141,22 @@ def motion_law_kernel(name: str, robot: Robot, law: Callable[[], Any], law_key: 
     ``law`` makes the motion law (called only when the kernel is generated); ``law_key`` is
     plain data (JSON) that identifies it, part of the cache key with :func:`robot_description`:
     a cached kernel loads without SymPy.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> import sympy
+    >>> from serialdyn import Body, Robot
+    >>> from serialdyn.codegen import motion_law_kernel
+    >>> from serialdyn.symbolic import MotionLaw
+    >>> t = sympy.Symbol("t")
+    >>> lift = Robot("lift", (Body("slide", "prismatic", mass=2.0),), gravity=[0.0, 0.0, -9.81])
+    >>> kernel = motion_law_kernel("lift-sine", lift, lambda: MotionLaw(t, (sympy.sin(t),)), {"q": "sin t"},
+    ...                            tempfile.mkdtemp())
+    >>> tt = np.array([0.0, 1.0])
+    >>> np.allclose(kernel(tt)[:, 0], 2.0 * (9.81 - np.sin(tt)))
+    True
     """
     key = {"motion-law": law_key, "robot": robot_description(robot)}
     return _kernel(_safe_name(name), key, [("t", None)], robot.n, lambda: motion_law_program(robot, law()),
