@@ -77,7 +77,9 @@ def _reference(name: str, robot, inputs):
 
 
 def child(name: str, phase: str) -> dict:
-    """One step in this process (a new one); the figures as plain data."""
+    """One step in this process (a new one): ``generate`` (on the cold cache), ``cold`` (that and
+    numba's compilation), ``cached`` or ``cached-numpy`` (load, evaluate, compare with the
+    recursion), ``auto`` (the first call of the auto backend); the figures as plain data."""
     import numpy as np
 
     robot = _robot(name)
@@ -91,16 +93,17 @@ def child(name: str, phase: str) -> dict:
         start = time.perf_counter()
         kernel(*inputs, backend="numba")
         out["compile_s"] = time.perf_counter() - start
-    elif phase == "cached":
-        kernel(*inputs)
+    elif phase in ("cached", "cached-numpy"):
+        got = kernel(*inputs)
         out["sympy_imported"] = "sympy" in sys.modules
-        start = time.perf_counter()
-        got = kernel(*inputs, backend="numba")
-        out["first_call_s"] = time.perf_counter() - start
-        out["numba_cache_hits"] = sum(kernel._numba_fn.stats.cache_hits.values())
+        if phase == "cached":
+            start = time.perf_counter()
+            got = kernel(*inputs, backend="numba")
+            out["first_call_s"] = time.perf_counter() - start
+            out["numba_cache_hits"] = sum(kernel._numba_fn.stats.cache_hits.values())
         ref = _reference(name, robot, inputs)
         out["rel_diff"] = float(np.abs(got - ref).max() / np.abs(ref).max())
-    else:
+    elif phase == "auto":
         start = time.perf_counter()
         kernel(*inputs, backend="auto")
         out["first_call_s"] = time.perf_counter() - start
@@ -120,26 +123,29 @@ def _run_child(name: str, phase: str, cache: str) -> dict:
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
-def measure(name: str) -> dict:
-    """The steps of one robot's cold start, each in a new process, on a fresh cache."""
+def measure(name: str, numba: bool = True) -> dict:
+    """The steps of one robot's cold start, each in a new process, on a fresh cache; without
+    ``numba``, only the NumPy variant (no compilation: the numba figures are None)."""
     with tempfile.TemporaryDirectory(prefix="serialdyn-cold-") as cache:
-        cold = _run_child(name, "cold", cache)
-        cached = _run_child(name, "cached", cache)
-        auto = _run_child(name, "auto", cache)
+        cold = _run_child(name, "cold" if numba else "generate", cache)
+        cached = _run_child(name, "cached" if numba else "cached-numpy", cache)
+        auto = _run_child(name, "auto", cache) if numba else {}
     return {"robot": name, "generation_s": cold["kernel_s"], "generated": cold["origin"] == "generated",
-            "compile_s": cold["compile_s"], "load_s": cached["kernel_s"], "loaded": cached["origin"] == "cache",
-            "sympy_imported": cached["sympy_imported"], "first_numba_s": cached["first_call_s"],
-            "numba_from_cache": cached["numba_cache_hits"] > 0, "first_auto_s": auto["first_call_s"],
+            "compile_s": cold.get("compile_s"), "load_s": cached["kernel_s"], "loaded": cached["origin"] == "cache",
+            "sympy_imported": cached["sympy_imported"], "first_numba_s": cached.get("first_call_s"),
+            "numba_from_cache": cached.get("numba_cache_hits", 0) > 0, "first_auto_s": auto.get("first_call_s"),
             "rel_diff": cached["rel_diff"]}
 
 
 def run(quick: bool = False) -> dict:
     """The robots' cold starts and the targets; plain data (JSON-ready)."""
     names = ("ttr", "ur5") if quick else ("ttr", "ttr-t", "ur5", "panda")
-    rows = [measure(name) for name in names]
+    rows = [measure(name, numba=not quick) for name in names]
     targets = []
 
-    def check(name: str, value: float, limit: float, better: str, key: str) -> None:
+    def check(name: str, value: float | None, limit: float, better: str, key: str) -> None:
+        if value is None:
+            return
         met = value <= limit if better == "below" else value >= limit
         targets.append({"target": name, "value": value, "limit": limit, "better": better, "met": met,
                         "checked": not quick or key in QUICK_TARGETS})
@@ -164,6 +170,10 @@ def failures(result: dict) -> list[dict]:
     return [t for t in result["targets"] if t["checked"] and not t["met"]]
 
 
+def _s(x: float | None, digits: int) -> str:
+    return "-" if x is None else f"{x:.{digits}f}"
+
+
 def markdown(result: dict) -> str:
     load = ", ".join(f"{x:.2f}" for x in result["load_average"])
     lines = ["**Cold start of the generated kernels** (each step a new Python process, on an empty "
@@ -171,9 +181,10 @@ def markdown(result: dict) -> str:
              "| robot | generation, cold | numba compilation, cold | load, cached | SymPy imported | "
              "first numba call | first call, auto | max rel. diff |", "|---|---|---|---|---|---|---|---|"]
     for r in result["rows"]:
-        lines.append(f"| {r['robot']} | {r['generation_s']:.3f} | {r['compile_s']:.2f} | {r['load_s']:.3f} "
-                     f"| {'yes' if r['sympy_imported'] else 'no'} | {r['first_numba_s']:.3f}"
-                     f"{'' if r['numba_from_cache'] else ' (recompiled)'} | {r['first_auto_s']:.3f} "
+        first = "-" if r["first_numba_s"] is None else (
+            f"{r['first_numba_s']:.3f}{'' if r['numba_from_cache'] else ' (recompiled)'}")
+        lines.append(f"| {r['robot']} | {r['generation_s']:.3f} | {_s(r['compile_s'], 2)} | {r['load_s']:.3f} "
+                     f"| {'yes' if r['sympy_imported'] else 'no'} | {first} | {_s(r['first_auto_s'], 3)} "
                      f"| {r['rel_diff']:.1e} |")
     lines += ["", "| target | measured | required | met | checked |", "|---|---|---|---|---|"]
     for t in result["targets"]:
@@ -185,7 +196,8 @@ def markdown(result: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.coldstart", description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="TTR and UR5 only; timings shown, not enforced")
+    parser.add_argument("--quick", action="store_true",
+                        help="TTR and UR5, the NumPy variant only; timings shown, not enforced")
     parser.add_argument("--child", nargs=2, metavar=("ROBOT", "PHASE"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.child:

@@ -12,10 +12,13 @@ def _row(robot, **changes):
 
 
 def test_quick_run_enforces_only_the_stable_targets(monkeypatch):
-    monkeypatch.setattr(coldstart, "measure", lambda name: _row(name))
+    no_numba = {"compile_s": None, "first_numba_s": None, "numba_from_cache": False, "first_auto_s": None}
+    monkeypatch.setattr(coldstart, "measure", lambda name, numba=True: _row(name, **({} if numba else no_numba)))
     quick = coldstart.run(quick=True)
     assert [r["robot"] for r in quick["rows"]] == ["ttr", "ur5"]
     assert coldstart.failures(quick) == []
+    assert not any("numba" in t["target"] or "auto" in t["target"] for t in quick["targets"])
+    assert "| ttr | 0.100 | - | 0.050 | no | - | - |" in coldstart.markdown(quick)
     full = coldstart.run(quick=False)
     assert [r["robot"] for r in full["rows"]] == ["ttr", "ttr-t", "ur5", "panda"]
     missed = {t["target"] for t in coldstart.failures(full)}
@@ -26,7 +29,7 @@ def test_quick_run_enforces_only_the_stable_targets(monkeypatch):
 
 def test_sympy_on_load_or_a_disagreement_fails_even_the_quick_run(monkeypatch):
     rows = {"ttr": _row("ttr", sympy_imported=True), "ur5": _row("ur5", rel_diff=1e-6)}
-    monkeypatch.setattr(coldstart, "measure", rows.__getitem__)
+    monkeypatch.setattr(coldstart, "measure", lambda name, numba=True: rows[name])
     missed = {t["target"] for t in coldstart.failures(coldstart.run(quick=True))}
     assert missed == {"TTR: cached kernel loads and runs without importing SymPy",
                       "UR5: forces against the recursion (max relative difference)"}
