@@ -12,14 +12,16 @@ operation once and with constants folded, is a :class:`ScalarProgram` of scalar 
   is the same scalar code, with sine and cosine in pairs from :mod:`serialdyn._fasttrig` so that
   LLVM vectorises it; compiled once and cached by numba.
 
-This module imports SymPy only where SymPy expressions are given: generating the kernel of a
-robot needs none, and neither does loading any kernel from the cache.
-
 Both are written to a cache directory (``$SERIALDYN_CACHE`` or ``~/.cache/serialdyn``), one file
 per kernel, named by a SHA-256 key of what the kernel computes (the robot's full numeric
-description, or the expressions themselves), the serialdyn version, :data:`GENERATOR_VERSION` and
-the source of :mod:`serialdyn._fasttrig`. Each file carries its key and a checksum of its body: a
-file whose key or checksum does not match, or that does not load, is regenerated.
+description, the key of a motion law, or the expressions themselves), the serialdyn version,
+:data:`GENERATOR_VERSION` and the source of :mod:`serialdyn._fasttrig`. Each file carries its key
+and a checksum of its body: a file whose key or checksum does not match, or that does not load, is
+regenerated.
+
+This module imports SymPy only where SymPy expressions are given: generating the kernel of a
+robot needs none, and neither does loading any kernel from the cache. numba is imported on the
+first call of a numba variant; :meth:`Kernel.auto` answers with the NumPy variant meanwhile.
 
 Operation counts: :func:`recursion_op_count` counts the operations that the numeric recursion
 performs per sample by running it once on an instrumented scalar type (exact zeros and ones are
