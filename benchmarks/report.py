@@ -116,7 +116,8 @@ def markdown(result: dict, plot_name: str | None = None, previous: dict | None =
     fits = "; ".join(f"{m}: {f['ns_per_joint']:.1f} ns per joint + {f['ns_intercept']:.1f} ns, R² = {f['r2']:.3f}"
                      for m, f in growth["fits"].items())
     ops = growth["operations_fit"]
-    lines += [f"**Cost growth** (random chains, N = {sci(growth['samples'])}, one thread; straight-line fits): "
+    lines += [f"**Cost growth** (random chains, N = {sci(growth['samples'])}, one thread, CPU time, best of the runs; "
+              "straight-line fits): "
               f"{fits}. The recursion's array operations per sample: {ops['operations_per_joint']:.1f} per joint + "
               f"{ops['operations_intercept']:.1f}, R² = {ops['r2']:.4f}."
               + (f" Figure: `{plot_name}`." if plot_name else ""), ""]

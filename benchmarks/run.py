@@ -65,6 +65,7 @@ def main(argv: list[str] | None = None) -> int:
 
     result = suite.run(config, progress)
     result["single_state"] = single_state.run(args.quick)
+    result["targets"] += single_state.targets(result["single_state"], args.quick)
     result["control"] = control.run(args.quick)
     previous = report.previous_on_other_cpu(result, recorded_runs(args.out)) if not args.quick else None
     written = write_folder(args.out, files(result, previous))

@@ -1,14 +1,18 @@
 """The cost of one control tick from Python: ``serialdyn.dynamics.inverse_dynamics(robot, q, dq, ddq)``
 for one state beside ``pinocchio.rnea(model, data, q, v, a)``, for the TTR robot and UR5.
 
-``python -m benchmarks.single_state`` prints the table; ``benchmarks.run`` adds it to its report.
-The two calls are timed in alternation, best of several repeats each, so that the load of the
-machine falls on both alike; the forces of both are compared on the same states.
+``python -m benchmarks.single_state [--quick]`` prints the table and exits non-zero when a target
+fails (:func:`targets`); ``benchmarks.run`` adds the table to its report and the targets to its
+own. The two calls are timed in alternation, best of several repeats each, in CPU time of the
+process (one thread each), so that other work on a shared machine falls on neither; the forces of
+both are compared on the same states.
 """
 
 from __future__ import annotations
 
+import os
 import sys
+import time
 import timeit
 
 import numpy as np
@@ -19,6 +23,9 @@ from serialdyn.robots.ttr import ttr_robot
 
 AGREEMENT_RTOL = 1e-10
 """Largest relative difference accepted between our forces and Pinocchio's on the timed states."""
+
+RATIO_TARGET = 1.0
+"""Issue 10: one call of ours costs no more than ``pinocchio.rnea`` from Python (time ratio)."""
 
 
 def _states(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -40,7 +47,7 @@ def measure(robot, calls: int, repeats: int, seed: int = 0) -> dict:
                 "pinocchio": lambda: pin.rnea(model, data, q, dq, ddq)}
     for _ in range(repeats):
         for name, call in calls_of.items():
-            best[name] = min(best[name], timeit.timeit(call, number=calls) / calls)
+            best[name] = min(best[name], timeit.Timer(call, timer=time.process_time).timeit(number=calls) / calls)
     return {"robot": robot.name, "n": robot.n, "serialdyn_s": best["serialdyn"], "pinocchio_s": best["pinocchio"],
             "ratio": best["serialdyn"] / best["pinocchio"], "rel_diff": rel, "agree": rel <= AGREEMENT_RTOL}
 
@@ -61,10 +68,30 @@ def markdown(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def targets(rows: list[dict], quick: bool = False) -> list[dict]:
+    """The targets of these rows, as :func:`benchmarks.suite.targets` gives its own: the agreement
+    with Pinocchio always checked, the time ratio in a full run only (a quick run's few calls
+    measure it less well)."""
+    out = []
+    for r in rows:
+        out.append({"target": f"one state from Python, {r['robot']}: forces against pin.rnea (relative difference)",
+                    "value": r["rel_diff"], "limit": AGREEMENT_RTOL, "better": "below", "unit": "",
+                    "met": r["agree"], "checked": True})
+        out.append({"target": f"one state from Python, {r['robot']}: inverse_dynamics time / pin.rnea time",
+                    "value": r["ratio"], "limit": RATIO_TARGET, "better": "below", "unit": "x",
+                    "met": r["ratio"] <= RATIO_TARGET, "checked": not quick})
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
-    rows = run(quick="--quick" in (argv if argv is not None else sys.argv[1:]))
+    quick = "--quick" in (argv if argv is not None else sys.argv[1:])
+    rows = run(quick=quick)
+    print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(markdown(rows), end="")
-    return 0 if all(r["agree"] for r in rows) else 1
+    failed = [t for t in targets(rows, quick) if t["checked"] and not t["met"]]
+    for t in failed:
+        print(f"target not met: {t['target']}: {t['value']:.3g} (limit {t['limit']:g})", file=sys.stderr)
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -149,14 +149,16 @@ class Job:
     """Makes the inputs of ``run(k)`` (outside the timed runs)."""
 
 
-def _timed(run: Callable[[], np.ndarray], repeats: int, budget_s: float = math.inf) -> tuple[list[float], np.ndarray]:
-    """Wall times of ``repeats`` runs, or of at least 3 once they have taken ``budget_s`` together."""
+def _timed(run: Callable[[], np.ndarray], repeats: int, budget_s: float = math.inf,
+           clock: Callable[[], float] = time.perf_counter) -> tuple[list[float], np.ndarray]:
+    """Times of ``repeats`` runs (wall, or by ``clock``), or of at least 3 once they have taken
+    ``budget_s`` together."""
     times: list[float] = []
     result = None
     while len(times) < repeats and not (len(times) >= 3 and sum(times) > budget_s):
-        start = time.perf_counter()
+        start = clock()
         result = run()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return times, result
 
 
@@ -412,13 +414,16 @@ def _one_numba_thread(wanted: bool):
     return context() if _numba_threads(wanted) is not None else contextlib.nullcontext()
 
 
-def _growth_points(robot, motion: Motion, codegen, config: Config) -> list[dict]:
+def _growth_points(robot, motion: Motion, codegen, config: Config, compiled_only: bool = False) -> list[dict]:
     q, dq, ddq = motion.q, motion.dq, motion.ddq
-    start = time.perf_counter()
-    virtual_powers(robot, motion.slice(0, min(motion.samples, 2)), chunk=1, threads=1)
-    builds = {RECURSION: time.perf_counter() - start}
-    jobs = [Job(RECURSION, True, "q, dq, ddq", 1, lambda k: virtual_powers(robot, motion, threads=1).Q)]
-    if codegen is not None:
+    builds: dict[str, float] = {}
+    jobs = []
+    if not compiled_only:
+        start = time.perf_counter()
+        virtual_powers(robot, motion.slice(0, min(motion.samples, 2)), chunk=1, threads=1)
+        builds[RECURSION] = time.perf_counter() - start
+        jobs.append(Job(RECURSION, True, "q, dq, ddq", 1, lambda k: virtual_powers(robot, motion, threads=1).Q))
+    if codegen is not None and not compiled_only:
         start = time.perf_counter()
         kernel = codegen.inverse_dynamics_kernel(robot)
         builds[f"{GENERATED} (numpy)"] = builds[f"{GENERATED} (numba)"] = time.perf_counter() - start
@@ -440,41 +445,48 @@ def _growth_points(robot, motion: Motion, codegen, config: Config) -> list[dict]
     scale = float(np.abs(reference).max())
     points = []
 
-    def measure(job: Job) -> None:
+    def measure(job: Job, clock: Callable[[], float]) -> None:
         job.run(motion.samples)
-        times, forces = _timed(lambda job=job: job.run(motion.samples), config.repeats)
-        ns = float(np.median(times)) / motion.samples * 1e9
+        times, forces = _timed(lambda job=job: job.run(motion.samples), config.repeats, clock=clock)
+        ns = float(np.min(times)) / motion.samples * 1e9
         points.append({"joints": robot.n, "method": job.method, "threads": job.threads, "ns": ns,
                        "rel_diff": float(np.abs(forces - reference).max()) / scale,
                        "build_s": builds.get(job.method),
                        "operations": recorded_operations(robot) if job.method == RECURSION else None})
 
+    # One thread: CPU time of the process, which other work on a shared machine does not inflate as
+    # it does wall time (the straight-line fits of cost against joints read this); two threads: wall.
     with _one_numba_thread(config.numba):
         for job in jobs:
-            measure(job)
+            measure(job, time.process_time)
     for job in parallel:
-        measure(job)
+        measure(job, time.perf_counter)
     return points
 
 
-def growth_case(config: Config) -> dict:
-    """ns/sample against the number of joints on one thread: our recursion and the generated
-    kernel (where it exists, NumPy and numba variants) beside Pinocchio's ``rneaInParallel``.
+def growth_case(config: Config, compiled_only: bool = False) -> dict:
+    """ns/sample against the number of joints on one thread (CPU time, best of the repeats): our
+    recursion and the generated kernel (where it exists, NumPy and numba variants) beside
+    Pinocchio's ``rneaInParallel``.
     ``build_s`` is the time to record the recursion or to load or generate the kernel. The
-    compiled recursion and Pinocchio also run on 2 threads (points with ``threads`` 2, not fitted)."""
+    compiled recursion and Pinocchio also run on 2 threads (points with ``threads`` 2, wall time, best
+    of the repeats, not fitted). ``compiled_only``: the compiled recursion and Pinocchio alone (the
+    rows of ``python -m benchmarks.recursion``)."""
     rng = np.random.default_rng(config.seed)
-    codegen = _codegen()
+    codegen = None if compiled_only else _codegen()
     points = []
     for n in config.growth_joints:
         robot = models.random_chain(rng, n)
-        points += _growth_points(robot, models.sine_motion(rng, n, config.growth_samples), codegen, config)
+        points += _growth_points(robot, models.sine_motion(rng, n, config.growth_samples), codegen, config,
+                                 compiled_only)
     fits = {}
     single = [p for p in points if p.get("threads", 1) == 1]
     for method in dict.fromkeys(p["method"] for p in single):
         mine = [p for p in single if p["method"] == method]
         fits[method] = _line([p["joints"] for p in mine], [p["ns"] for p in mine], "ns")
     recursion = [p for p in single if p["method"] == RECURSION]
-    operations = _line([p["joints"] for p in recursion], [p["operations"] for p in recursion], "operations")
+    operations = _line([p["joints"] for p in recursion], [p["operations"] for p in recursion], "operations") \
+        if recursion else None
     return {"samples": config.growth_samples, "threads": 1, "points": points, "fits": fits,
             "operations_fit": operations}
 

@@ -121,7 +121,7 @@ def _cross(u0, u1, u2, v0, v1, v2):
     return u1 * v2 - u2 * v1, u2 * v0 - u0 * v2, u0 * v1 - u1 * v0
 
 
-@jit
+@jit(inline="always")
 def frame(p, k, qk, a, r):
     """``a[k] = a_{k,k-1}`` (3, 3) and ``r[k] = r_{k,k-1}`` (3,), O_k in frame k-1, of body k at joint
     value ``qk`` (eq. 1-3)."""
@@ -445,7 +445,7 @@ def _one_state(p, q, dq, ddq, out):
     return 0
 
 
-if numba is not None:
+if numba is not None and not numba.config.DISABLE_JIT:
     _VECTOR = numba.types.Array(numba.float64, 1, "A", readonly=True)
     _ONE_STATE = numba.njit(numba.int64(numba.types.Array(numba.float64, 1, "C", readonly=True), _VECTOR, _VECTOR,
                                         _VECTOR, numba.float64[::1]), cache=True, error_model="numpy")(_one_state)
