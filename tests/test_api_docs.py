@@ -42,6 +42,7 @@ WITH_EXAMPLES = (
     "serialdyn.io.tables",
     "serialdyn.robots",
     "serialdyn.robots.ttr",
+    "serialdyn.weld.process",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

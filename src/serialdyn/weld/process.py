@@ -66,7 +66,15 @@ SPOT_WIDTHS = 3.0
 
 
 class ProcessError(ValueError):
-    """Process values that cannot be used: the message says which one and what was expected."""
+    """Process values that cannot be used: the message says which one and what was expected.
+
+    Examples
+    --------
+    >>> Process(2400.0, 1.5)
+    Traceback (most recent call last):
+        ...
+    serialdyn.weld.process.ProcessError: efficiency: expected a finite number > 0 and <= 1, got 1.5
+    """
 
 
 def _positive(value, what: str, maximum: float = math.inf) -> float:
@@ -98,6 +106,14 @@ class Process:
         m.
     spot : float
         Standard deviation of the arc's Gaussian footprint on the plate, m (0: the arc is a point).
+
+    Examples
+    --------
+    >>> mag = Process.from_arc(24.0, 200.0, 0.8, wire_feed=0.1, wire_diameter=0.001)
+    >>> mag.arc_power, mag.net_power, round(mag.deposit_rate * 1e9, 2)  # W, W, mm^3/s
+    (4800.0, 3840.0, 78.54)
+    >>> mag.describe()
+    'U = 24 V, I = 200 A, efficiency 0.8 (net 3840 W), wire 1 mm at 6 m/min (78.54 mm^3/s)'
     """
 
     arc_power: float
@@ -159,7 +175,16 @@ PROCESS_KEYS = ("voltage", "current", "arc_power", "efficiency", "wire_feed", "w
 
 def process_from_table(t) -> Process:
     """A :class:`Process` from a seam file's ``[process]`` table ``t`` (a table of
-    :mod:`serialdyn.motion.seamfile`, whose errors name the file and the line)."""
+    :mod:`serialdyn.motion.seamfile`, whose errors name the file and the line).
+
+    Examples
+    --------
+    >>> from serialdyn.io import parse_toml
+    >>> text = "[process]\\nvoltage = 24\\ncurrent = 200\\nefficiency = 0.8\\n"
+    >>> table = parse_toml(text, "seam.toml").table("process")
+    >>> process_from_table(table).net_power
+    3840.0
+    """
     t.check_keys(PROCESS_KEYS)
     if t.has("arc_power") and (t.has("voltage") or t.has("current")):
         raise t.error("arc_power", "give either voltage and current or arc_power (W), not both")
@@ -198,6 +223,14 @@ class Uniformity:
         Largest over smallest value (``inf`` where some cell gets nothing); 1 when even.
     cv : float
         Coefficient of variation, standard deviation over mean (population, equal weights); 0 when even.
+
+    Examples
+    --------
+    >>> even, uneven = Uniformity.of([2.0, 2.0, 2.0]), Uniformity.of([1.0, 2.0, 3.0])
+    >>> even.ratio, even.cv, uneven.ratio, round(uneven.cv, 3)
+    (1.0, 0.0, 3.0, 0.408)
+    >>> uneven.describe()
+    'max/min 3, CV 40.8 %'
     """
 
     ratio: float
@@ -235,6 +268,20 @@ class ProcessMetrics:
     speed_uniformity, heat_uniformity, deposit_uniformity : Uniformity or None
         Over the cells; heat input and deposit are both ``1 / v`` times a constant, so they share
         their uniformity.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import LineSeam
+    >>> from serialdyn.motion.timelaws import TravelLaw
+    >>> from serialdyn.motion.weaving import Pattern, Weave, weld_path
+    >>> seam = LineSeam([0.0, 0.0, 0.0], [0.1, 0.0, 0.0])  # 100 mm along x0
+    >>> law = TravelLaw(seam.length, 0.01)  # 10 mm/s: 10 s
+    >>> metrics = process_metrics(seam, law, Process(3000.0, 0.8), cells=10)
+    >>> metrics.s[:3].round(3), metrics.time[:3].round(6)  # cell centres, m; time in each, s
+    (array([0.005, 0.015, 0.025]), array([1., 1., 1.]))
+    >>> metrics.table()[0]
+    ['s_start [m]', 's_end [m]', 'time [s]', 'travel_speed [m/s]', 'heat_input [kJ/mm]']
     """
 
     s_edges: np.ndarray
@@ -330,6 +377,23 @@ def process_metrics(seam: Seam, law: TravelLaw | PaperLaw, process: Process | No
     The time spent in a cell is the difference of the exact times at which the law reaches its edges
     (the law's ``s(t)`` is non-decreasing); the time before the law leaves ``s = 0`` and after it
     reaches the end (dwells) goes to the first and the last cell.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import LineSeam
+    >>> from serialdyn.motion.timelaws import TravelLaw
+    >>> from serialdyn.motion.weaving import Pattern, Weave, weld_path
+    >>> seam = LineSeam([0.0, 0.0, 0.0], [0.1, 0.0, 0.0])  # 100 mm along x0
+    >>> law = TravelLaw(seam.length, 0.01)  # 10 mm/s: 10 s
+    >>> metrics = process_metrics(seam, law, Process(3000.0, 0.8), cells=10)
+    >>> metrics.travel_speed.round(6)  # m/s in each cell
+    array([0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01, 0.01])
+    >>> metrics.heat_input_kj_per_mm.round(3)[:3]  # eta U I / v = 2400 W / 10 mm/s
+    array([0.24, 0.24, 0.24])
+    >>> ramped = process_metrics(seam, TravelLaw(seam.length, 0.01, ramp_time=1.0), cells=10)
+    >>> bool(ramped.travel_speed[0] < ramped.travel_speed[5])  # slower where the law ramps up
+    True
     """
     if not (isinstance(cells, int) and cells >= 1):
         raise ProcessError(f"cells: expected a whole number >= 1, got {cells!r}")
@@ -357,7 +421,17 @@ def hermite_quintic(t: np.ndarray, value: np.ndarray, rate: np.ndarray, accelera
     """Values at ``times`` (M,) of a quantity known at samples ``t`` (N,) with its value, rate and
     acceleration (each (N, d)): on each interval the quintic polynomial that matches the three at both
     ends. Shape (M, d). Exact for quintics; for a motion whose acceleration steps between two samples
-    it is exact only at the samples."""
+    it is exact only at the samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.array([0.0, 1.0])
+    >>> x = t[:, None] ** 5  # a quintic: reproduced exactly between the samples
+    >>> values = hermite_quintic(t, x, 5 * t[:, None] ** 4, 20 * t[:, None] ** 3, np.array([0.5]))
+    >>> values.round(6), 0.5 ** 5
+    (array([[0.03125]]), 0.03125)
+    """
     t = np.asarray(t, dtype=float)
     k = np.clip(np.searchsorted(t, times, side="right") - 1, 0, t.size - 2)
     h = (t[k + 1] - t[k])[:, None]
@@ -401,6 +475,19 @@ def seam_coordinates(seam: Seam, points: np.ndarray, s_guess: np.ndarray,
     inversion per step) and in arc length otherwise, with ``d/du [(X - p) . p'] = (X - p) . p'' - |p'|^2``.
     The offset is ``(X - p) . y`` with ``y = x cross z_tool`` normalised (the weave frame). Points
     beyond the seam's ends are placed at the end, their distance along the end tangent left out.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import LineSeam
+    >>> from serialdyn.motion.timelaws import TravelLaw
+    >>> from serialdyn.motion.weaving import Pattern, Weave, weld_path
+    >>> seam = LineSeam([0.0, 0.0, 0.0], [0.1, 0.0, 0.0])  # 100 mm along x0
+    >>> law = TravelLaw(seam.length, 0.01)  # 10 mm/s: 10 s
+    >>> points = np.array([[0.02, 0.003, 0.0], [0.05, -0.001, 0.01]])
+    >>> s, w = seam_coordinates(seam, points, np.array([0.0, 0.0]))
+    >>> s.round(6), w.round(6)  # along (m) and across (m, y = x cross z_tool = +y0 here)
+    (array([0.02, 0.05]), array([ 0.003, -0.001]))
     """
     z = np.asarray(tool_axis, dtype=float)
     z = z / np.linalg.norm(z)
@@ -464,6 +551,22 @@ class DepositMap:
         Wire volume rate, m^3/s, to turn the time density into a deposit height (:attr:`height`).
     spot : float
         Standard deviation of the footprint, m.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import LineSeam
+    >>> from serialdyn.motion.timelaws import TravelLaw
+    >>> from serialdyn.motion.weaving import Pattern, Weave, weld_path
+    >>> seam = LineSeam([0.0, 0.0, 0.0], [0.1, 0.0, 0.0])  # 100 mm along x0
+    >>> law = TravelLaw(seam.length, 0.01)  # 10 mm/s: 10 s
+    >>> t = np.linspace(0.0, law.duration, 201)
+    >>> path = weld_path(seam, law, t, Weave(Pattern("sine"), 0.002, frequency=2.0))
+    >>> deposit = deposit_map(seam, t, path.tool, path.travel.value, cells=20, cells_across=10)
+    >>> deposit.time.shape, round(1e3 * deposit.width, 3)  # cells along x across; mm
+    ((20, 10), 4.0)
+    >>> round(float(deposit.time.sum()), 6), deposit.along.round(3)[:3]  # s; s/m = 1 / v
+    (10.0, array([100., 100., 100.]))
     """
 
     s_edges: np.ndarray
@@ -592,6 +695,23 @@ def deposit_map(seam: Seam, t: np.ndarray, point: PointPath, s_guess: np.ndarray
         ``position_at(times)`` gives the bead point at any times (M,) as (M, 3), m: exact where the
         weave's rate steps between samples (an unsmoothed zigzag). Default: quintic Hermite
         interpolation of ``point`` (:func:`hermite_quintic`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import LineSeam
+    >>> from serialdyn.motion.timelaws import TravelLaw
+    >>> from serialdyn.motion.weaving import Pattern, Weave, weld_path
+    >>> seam = LineSeam([0.0, 0.0, 0.0], [0.1, 0.0, 0.0])  # 100 mm along x0
+    >>> law = TravelLaw(seam.length, 0.01)  # 10 mm/s: 10 s
+    >>> t = np.linspace(0.0, law.duration, 201)
+    >>> path = weld_path(seam, law, t, Weave(Pattern("sine"), 0.002, frequency=2.0))
+    >>> deposit = deposit_map(seam, t, path.tool, path.travel.value, cells=20, cells_across=10)
+    >>> [round(1e3 * w, 3) for w in deposit.band]  # mm: the weave's +-2 mm
+    [-2.0, 2.0]
+    >>> profile = deposit.across[deposit.band_cells]
+    >>> bool(profile[0] > profile[5])  # a sine weave lingers at its edges
+    True
     """
     t = np.asarray(t, dtype=float)
     if t.size < 2:
@@ -658,6 +778,19 @@ class UniformFilling:
         constant too.
     cycles_per_metre : float or None
         The weave's frequency per unit length, 1/m.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import LineSeam
+    >>> from serialdyn.motion.timelaws import TravelLaw
+    >>> from serialdyn.motion.weaving import Pattern, Weave, weld_path
+    >>> seam = LineSeam([0.0, 0.0, 0.0], [0.1, 0.0, 0.0])  # 100 mm along x0
+    >>> law = TravelLaw(seam.length, 0.01)  # 10 mm/s: 10 s
+    >>> filling = uniform_filling_law(seam, TravelLaw(seam.length, 0.01, ramp_time=1.0),
+    ...                               Weave(Pattern("zigzag"), 0.002, frequency=1.0))
+    >>> round(filling.law.speed, 6), round(filling.weave.cycle, 6), round(filling.cycles_per_metre, 3)
+    (0.009091, 0.009091, 110.0)
     """
 
     law: TravelLaw
@@ -679,6 +812,21 @@ def uniform_filling_law(seam: Seam, law: TravelLaw | PaperLaw | None = None, wea
     so that the weld takes as long as with ``law``. A weave given by its frequency keeps the number of
     cycles it lays over the seam, ``nu duration``, and is laid by length: ``cycle = v / nu`` m per
     cycle.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import LineSeam
+    >>> from serialdyn.motion.timelaws import TravelLaw
+    >>> from serialdyn.motion.weaving import Pattern, Weave, weld_path
+    >>> seam = LineSeam([0.0, 0.0, 0.0], [0.1, 0.0, 0.0])  # 100 mm along x0
+    >>> law = TravelLaw(seam.length, 0.01)  # 10 mm/s: 10 s
+    >>> ramped = TravelLaw(seam.length, 0.01, ramp_time=1.0)
+    >>> filling = uniform_filling_law(seam, ramped)
+    >>> round(filling.law.speed, 6), round(filling.law.duration, 6) == round(ramped.duration, 6)
+    (0.009091, True)
+    >>> round(process_metrics(seam, filling.law, cells=10).speed_uniformity.ratio, 9)
+    1.0
     """
     if speed is None:
         if law is None:
@@ -708,6 +856,23 @@ class WeldProcess:
     bead_point : str
         Name of the point whose path makes the bead (the torch tip: for the TTR robot the electrode
         tip G, which the swing of phi32 moves across the seam).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import LineSeam
+    >>> from serialdyn.motion.timelaws import TravelLaw
+    >>> from serialdyn.motion.weaving import weld_path
+    >>> seam = LineSeam([0.0, 0.0, 0.0], [0.1, 0.0, 0.0])
+    >>> law = TravelLaw(seam.length, 0.01)
+    >>> t = np.linspace(0.0, law.duration, 101)
+    >>> path = weld_path(seam, law, t)
+    >>> run = weld_process(seam, law, t, path.tool, path.travel.value, bead_point="TCP", cells=10)
+    >>> run.bead_point, run.deposit.time.shape
+    ('TCP', (10, 40))
+    >>> lines = run.summary_markdown().splitlines()
+    >>> lines[0], lines[2].startswith("- No [process] table: travel speed and time density only")
+    ('## Process along the seam', True)
     """
 
     metrics: ProcessMetrics
@@ -736,7 +901,23 @@ def weld_process(seam: Seam, law: TravelLaw | PaperLaw, t: np.ndarray, bead: Poi
                  position_at: Callable[[np.ndarray], np.ndarray] | None = None) -> WeldProcess:
     """Process metrics of ``law`` on ``seam`` and the deposit map of the bead point ``bead`` (its path at
     the motion's times ``t``, with the travel ``s(t)`` in ``travel``, m; ``position_at`` as for
-    :func:`deposit_map`)."""
+    :func:`deposit_map`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion.seams import LineSeam
+    >>> from serialdyn.motion.timelaws import TravelLaw
+    >>> from serialdyn.motion.weaving import Pattern, Weave, weld_path
+    >>> seam = LineSeam([0.0, 0.0, 0.0], [0.1, 0.0, 0.0])  # 100 mm along x0
+    >>> law = TravelLaw(seam.length, 0.01)  # 10 mm/s: 10 s
+    >>> t = np.linspace(0.0, law.duration, 201)
+    >>> path = weld_path(seam, law, t, Weave(Pattern("sine"), 0.002, frequency=2.0))
+    >>> run = weld_process(seam, law, t, path.tool, path.travel.value, Process(3000.0, 0.8), cells=20,
+    ...                    cells_across=10)
+    >>> round(float(run.metrics.heat_input_kj_per_mm.mean()), 3), round(1e3 * run.deposit.width, 3)
+    (0.24, 4.0)
+    """
     metrics = process_metrics(seam, law, process, cells)
     deposit = deposit_map(seam, t, bead, travel, tool_axis, cells, cells_across,
                           spot=process.spot if process is not None else 0.0,
@@ -757,6 +938,15 @@ def process_of_weld(robot, spec, t: np.ndarray, path, solution, weave_joint: int
     eq. 10) weaves. Between samples the tip comes exactly from the tool path for a geometric weave, and
     for a joint weave from the IK's motion (smooth: quintic Hermite) plus the exact weave through the
     forward kinematics.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> result = weld("ttr", "ttr_line", time={"sample_rate": 20})  # the weld pipeline calls it
+    >>> result.process.bead_point  # the electrode tip G weaves while O3 follows the seam
+    'G'
+    >>> result.process.deposit.time.shape  # cells along x across
+    (200, 40)
     """
     from serialdyn.kinematics import point_kinematics
     from serialdyn.motion.core import Motion
@@ -780,7 +970,16 @@ def process_of_weld(robot, spec, t: np.ndarray, path, solution, weave_joint: int
 
 def uniform_spec(spec):
     """A seam file's weld (:class:`serialdyn.motion.seamfile.WeldSpec`) with its time law and weave
-    replaced by :func:`uniform_filling_law`, keeping the weld's duration."""
+    replaced by :func:`uniform_filling_law`, keeping the weld's duration.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import load_weld
+    >>> spec = load_weld("line_zigzag")
+    >>> uniform = uniform_spec(spec)
+    >>> round(uniform.law.duration, 6) == round(spec.law.duration, 6), uniform.law.ramp_time
+    (True, 0.0)
+    """
     from dataclasses import replace
 
     weave = spec.weave
