@@ -135,7 +135,13 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
 def ordered_map(fn: Callable[[int], R], starts: Sequence[int], threads: int | None = None) -> Iterator[R]:
     """``fn(start)`` for every chunk, on up to ``threads`` threads (default: the CPUs), the results
     yielded in order with at most two per thread computed ahead: for chunks consumed in order
-    (sums, a table written row after row) whose work NumPy runs without the GIL."""
+    (sums, a table written row after row) whose work NumPy runs without the GIL.
+
+    Examples
+    --------
+    >>> list(ordered_map(lambda start: start * start, [0, 10, 20, 30], threads=2))
+    [0, 100, 400, 900]
+    """
     workers = min(cpu_count() if threads is None else threads, len(starts))
     if workers <= 1:
         for start in starts:
@@ -309,6 +315,16 @@ class SingularInstants:
         samples, s.
     rtol : float
         The threshold of ``sigma_min / sigma_max``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> runs = SingularRuns(1e-9)
+    >>> runs.add(t, np.abs(t - 0.5))  # rank lost at t = 0.5 s
+    >>> found = runs.result()
+    >>> found.intervals, found.instants
+    ([(0.5, 0.5, 1)], array([0.5]))
     """
 
     intervals: list[tuple[float, float, int]]
