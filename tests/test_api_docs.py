@@ -49,6 +49,11 @@ WITH_EXAMPLES = (
     "serialdyn.robots",
     "serialdyn.robots.ttr",
     "serialdyn.weld.process",
+    "serialdyn.studies",
+    "serialdyn.studies.study",
+    "serialdyn.studies.variant",
+    "serialdyn.studies.run",
+    "serialdyn.studies.result",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

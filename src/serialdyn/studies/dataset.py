@@ -22,7 +22,14 @@ MANIFEST = "_study.json"
 
 
 class DatasetError(OSError):
-    """The dataset cannot be used or written: the message names the folder and what to do."""
+    """The dataset cannot be used or written: the message names the folder and what to do.
+
+    Examples
+    --------
+    >>> err = DatasetError("out/variants: written for another study; choose another --out")
+    >>> isinstance(err, OSError), str(err).split(":")[0]
+    (True, 'out/variants')
+    """
 
 
 def schema(variables: dict[str, bool], metric_names: tuple[str, ...]):

@@ -23,6 +23,18 @@ def variant_values(study: Study) -> list[dict[str, float | str]]:
     listed values (``numpy.random.default_rng(seed)``); a Latin-hypercube design
     (``scipy.stats.qmc.LatinHypercube``, seeded) puts one variant in each of ``samples`` equal slices
     of every variable's range, a listed variable taking the value whose slice of [0, 1) holds the draw.
+
+    Examples
+    --------
+    >>> from serialdyn.studies import load_study, parse_study
+    >>> grid = variant_values(load_study("ttr_weave_frequency"))  # 12 frequencies x 2 masses
+    >>> len(grid), grid[:2]
+    (24, [{'weave.frequency': 0.25, 'ttr.m3': 1.5}, {'weave.frequency': 0.25, 'ttr.m3': 3.0}])
+    >>> drawn = parse_study('[design]\\ntype = "random"\\nsamples = 5\\nseed = 3\\n'
+    ...                     '[variables]\\nbase.x = { min = 0.0, max = 1.0 }\\n[objectives]\\nenergy = "min"\\n')
+    >>> values = [v["base.x"] for v in variant_values(drawn)]
+    >>> len(values), all(0.0 <= x <= 1.0 for x in values), values == [v["base.x"] for v in variant_values(drawn)]
+    (5, True, True)
     """
     names = study.names
     if study.design is Design.GRID:

@@ -41,6 +41,19 @@ class SweepResult:
         Wall time of the sweep, s.
     fingerprint : str
         What the rows were computed from (see :func:`serialdyn.studies.run.fingerprint`).
+
+    Examples
+    --------
+    >>> from serialdyn.studies import parse_study
+    >>> study = parse_study('title = "weave frequency"\\n[variables]\\nweave.frequency = [0.5, 1.0]\\n'
+    ...                     '[weld]\\nsample_rate = 10\\n[objectives]\\npeak.m32 = "min"\\n')
+    >>> from serialdyn.studies import sweep
+    >>> result = sweep("ttr", "ttr_line", study, workers=0)
+    >>> result.columns["peak.m32"].round(4)  # N m, one row per variant
+    array([0.0419, 0.0352])
+    >>> row = result.best_row()
+    >>> result.values(row), result.workers
+    ({'weave.frequency': 1.0}, 0)
     """
 
     study: Study

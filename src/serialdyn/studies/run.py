@@ -170,6 +170,15 @@ def sweep(robot: Robot | str, seam: str | Path, study: Study | str | Path, clien
     Returns
     -------
     SweepResult
+
+    Examples
+    --------
+    >>> from serialdyn.studies import parse_study
+    >>> study = parse_study('title = "weave frequency"\\n[variables]\\nweave.frequency = [0.5, 1.0]\\n'
+    ...                     '[weld]\\nsample_rate = 10\\n[objectives]\\npeak.m32 = "min"\\n')
+    >>> result = sweep("ttr", "ttr_line", study, workers=0)  # in this process: no cluster
+    >>> result
+    SweepResult('weave frequency': 2 variants, 2 reachable, 2 feasible; best peak.m32 = 0.03525 N m at variant 1)
     """
     from serialdyn.studies.result import SweepResult
 

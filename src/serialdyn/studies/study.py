@@ -40,6 +40,14 @@ class StudyError(DescriptionError):
     """A study file that cannot be used: ``FILE:LINE: KEY: what was expected``.
 
     Without a file the message is ``what`` alone (it already says where, as the seam file's errors do).
+
+    Examples
+    --------
+    >>> try:
+    ...     parse_study('[variables]\\nbase.x = { min = 0.2, max = 0.1, num = 3 }\\n', "place.toml")
+    ... except StudyError as exc:
+    ...     print(exc.file, exc.line)
+    place.toml 2
     """
 
     def __init__(self, what: str, *, file=None, line: int | None = None, element: str | None = None):
@@ -105,6 +113,16 @@ class Variable:
         Points of a range on a grid design, ``low`` and ``high`` included.
     where : tuple of (str, int or None)
         The file and the line of its key, for errors found later.
+
+    Examples
+    --------
+    >>> study = parse_study('[variables]\\nbase.x = { min = -0.1, max = 0.1, num = 3 }\\n'
+    ...                     'weave.pattern = ["sine", "zigzag"]\\n[objectives]\\nenergy = "min"\\n')
+    >>> x, pattern = study.variables
+    >>> x.group, x.key, x.grid()
+    ('base', 'x', (-0.1, 0.0, 0.1))
+    >>> pattern.categorical, pattern.grid()
+    (True, ('sine', 'zigzag'))
     """
 
     name: str
@@ -212,6 +230,14 @@ class Study:
         Metrics shown on the heat maps.
     lines : TomlLines or None
         Where the file's keys are, for errors found once the robot is known.
+
+    Examples
+    --------
+    >>> study = load_study("ttr_weave_frequency")  # shipped with serialdyn: examples/studies/
+    >>> study.title, study.names, study.design.value
+    ('TTR weave frequency and arm mass', ('weave.frequency', 'ttr.m3'), 'grid')
+    >>> [(o.metric, o.goal.value) for o in study.objectives]
+    [('peak.m32', 'min'), ('energy', 'min')]
     """
 
     source: str
@@ -410,7 +436,16 @@ def _metric_tables(value: Any) -> bool:
 
 
 def parse_study(text: str, source: str | Path = "<text>") -> Study:
-    """A study from the text of a study file; raises :class:`StudyError` naming the file and the key."""
+    """A study from the text of a study file; raises :class:`StudyError` naming the file and the key.
+
+    Examples
+    --------
+    >>> study = parse_study('[design]\\ntype = "lhs"\\nsamples = 8\\nseed = 1\\n'
+    ...                     '[variables]\\npayload.mass = { min = 0.0, max = 2.0 }\\n'
+    ...                     '[objectives]\\nenergy = "min"\\n', "payload.toml")
+    >>> study.design.value, study.samples, study.variables[0].low, study.variables[0].high
+    ('lhs', 8, 0.0, 2.0)
+    """
     try:
         src = T.parse_toml(text, source)
     except DescriptionError as exc:
@@ -544,7 +579,18 @@ def _check_exclusive(reader: _Reader, variables: tuple[Variable, ...]) -> None:
 
 def load_study(path: str | Path) -> Study:
     """A study from a study file (see :func:`parse_study`), or from a study shipped with serialdyn by
-    its name (``"ttr_weave_frequency"``, see :func:`serialdyn.data.names`) when no such file exists."""
+    its name (``"ttr_weave_frequency"``, see :func:`serialdyn.data.names`) when no such file exists.
+
+    Examples
+    --------
+    >>> load_study("ur5_placement").names  # a shipped study by name, or any study file by its path
+    ('base.x', 'base.y')
+    >>> try:
+    ...     load_study("no_such_study")
+    ... except StudyError as exc:
+    ...     print(exc)
+    no_such_study: no such study file and no study of that name; studies: ttr_weave_frequency, ur5_placement
+    """
     from serialdyn import data
 
     found = data.find("studies", path)

@@ -52,6 +52,13 @@ class Metric:
 
     ``low`` and ``high`` bound every possible value (a constraint outside them can never hold);
     ``better`` is ``"max"`` or ``"min"``, the direction of a better weld (used where no objective says).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> peak = metrics(ttr_robot())["peak.m32"]
+    >>> peak.unit, peak.low, peak.better, peak.doc
+    ('N m', 0.0, 'min', 'largest |Q| of the actuator m32')
     """
 
     name: str
@@ -64,7 +71,17 @@ class Metric:
 
 def metrics(robot: Robot, process: bool = False) -> dict[str, Metric]:
     """The metrics of every variant of ``robot`` (its actuator names name the force columns); ``process``:
-    the seam file has a ``[process]`` table, which gives the deposit per length along the seam."""
+    the seam file has a ``[process]`` table, which gives the deposit per length along the seam.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> names = list(metrics(ttr_robot()))
+    >>> names[:6]
+    ['reached', 'min_manipulability', 'min_sigma_ratio', 'peak.f10', 'peak.f21', 'peak.m32']
+    >>> "deposit_cv" in metrics(ttr_robot(), process=True)
+    True
+    """
     out = [
         Metric("reached", "1", 0.0, 1.0, "fraction of the seam's samples followed before the first failure "
                                           "(1: the whole weld)", "max"),
@@ -186,7 +203,20 @@ def base_rotation(yaw: float) -> np.ndarray:
 
 
 def place(robot: Robot, position, yaw: float) -> Robot:
-    """``robot`` with its base at ``position`` (m, T0) turned by ``yaw`` (rad) about z0 (see the module)."""
+    """``robot`` with its base at ``position`` (m, T0) turned by ``yaw`` (rad) about z0 (see the module).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.kinematics import kinematics
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> motion = ttr_motion(samples=3)
+    >>> moved = place(ttr_robot(), [0.5, 0.0, 0.0], np.pi / 2)  # 0.5 m along x0, turned a quarter
+    >>> before = kinematics(ttr_robot(), motion).origin_0[:, 2]
+    >>> after = kinematics(moved, motion).origin_0[:, 2]
+    >>> before[-1].round(4), (after[-1] - [0.5, 0.0, 0.0]).round(4)  # O3, m: (x, y) turned to (-y, x)
+    (array([0.1, 0.3, 1. ]), array([-0.3,  0.1,  1. ]))
+    """
     rot = base_rotation(yaw)
     b1 = robot.bodies[0]
     first = dataclasses.replace(b1, rotation=b1.rotation @ rot.T, offset=np.asarray(position, float) + rot @ b1.offset)
@@ -270,7 +300,18 @@ def _turn_initial(robot: Robot, spec: WeldSpec, yaw: float) -> WeldSpec:
 
 def evaluate(ctx: Context, values: dict[str, Any]) -> dict[str, Any]:
     """One row: ``reachable``, ``failure`` (the reason, empty when reachable) and every metric of
-    :func:`metrics` (NaN where the robot could not follow the seam)."""
+    :func:`metrics` (NaN where the robot could not follow the seam).
+
+    Examples
+    --------
+    >>> from serialdyn.studies import parse_study
+    >>> from serialdyn.studies.run import make_context
+    >>> study = parse_study('[variables]\\nweave.frequency = [1.0]\\n[weld]\\nsample_rate = 10\\n'
+    ...                     '[objectives]\\npeak.m32 = "min"\\n')
+    >>> row = evaluate(make_context("ttr", "ttr_line", study), {"weave.frequency": 1.0})
+    >>> row["reachable"], row["samples"], round(row["peak.m32"], 4)  # N m
+    (True, 101, 0.0352)
+    """
     from serialdyn.weld import weld
 
     robot, spec, point = build(ctx, values)
