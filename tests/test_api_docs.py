@@ -54,6 +54,8 @@ WITH_EXAMPLES = (
     "serialdyn.studies.variant",
     "serialdyn.studies.run",
     "serialdyn.studies.result",
+    "serialdyn.figures.core",
+    "serialdyn.figures.check",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

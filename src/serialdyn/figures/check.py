@@ -19,6 +19,14 @@ def drawn_texts(fig: Figure) -> list[tuple[str, Bbox]]:
 
     The texts are those whose ``draw`` the figure's draw calls (tick labels outside the view are
     not drawn), recorded during one draw of the whole figure.
+
+    Examples
+    --------
+    >>> from serialdyn.figures.core import new_figure
+    >>> fig = new_figure(3.0, 2.0)
+    >>> _ = fig.subplots().set_title("forces")
+    >>> [text for text, box in drawn_texts(fig) if text == "forces"]
+    ['forces']
     """
     canvas = FigureCanvasAgg(fig)
     fig.set_dpi(PNG_DPI)
@@ -46,7 +54,17 @@ def drawn_texts(fig: Figure) -> list[tuple[str, Bbox]]:
 
 def overlapping_texts(fig: Figure) -> list[tuple[str, str]]:
     """Pairs of drawn texts whose boxes overlap, and texts that stick out of the figure (paired
-    with ``"<figure edge>"``); empty for a clean layout."""
+    with ``"<figure edge>"``); empty for a clean layout.
+
+    Examples
+    --------
+    >>> from serialdyn.figures.core import new_figure
+    >>> fig = new_figure(3.0, 2.0)
+    >>> ax = fig.subplots()
+    >>> _ = ax.text(0.5, 0.5, "one"), ax.text(0.5, 0.5, "two")  # drawn on top of each other
+    >>> overlapping_texts(fig)
+    [('one', 'two')]
+    """
     boxes = drawn_texts(fig)
     w, h = fig.get_figwidth() * PNG_DPI, fig.get_figheight() * PNG_DPI
     bad = []
@@ -62,7 +80,23 @@ def overlapping_texts(fig: Figure) -> list[tuple[str, str]]:
 
 
 def legends_over_data(fig: Figure) -> list[str]:
-    """Labels of the lines that have a drawn point under a legend box of their own axes."""
+    """Labels of the lines that have a drawn point under a legend box of their own axes.
+
+    Examples
+    --------
+    >>> from serialdyn.figures.core import legend_outside, new_figure
+    >>> fig = new_figure(4.0, 2.0)
+    >>> ax = fig.subplots()
+    >>> import numpy as np
+    >>> x = np.linspace(0.0, 1.0, 101)
+    >>> _ = ax.plot(x, 1.0 - x**8, label="f10")  # high along the whole top left
+    >>> _ = ax.legend(loc="upper left")  # on the line
+    >>> legends_over_data(fig)
+    ['f10']
+    >>> _ = legend_outside(ax)
+    >>> legends_over_data(fig)
+    []
+    """
     fig.set_dpi(PNG_DPI)
     renderer = FigureCanvasAgg(fig).get_renderer()
     fig.draw(renderer)

@@ -32,7 +32,17 @@ _METADATA = {"svg": {"Date": None}, "pdf": {"CreationDate": None, "ModDate": Non
 
 
 def figure_bytes(fig: Figure, fmt: str) -> bytes:
-    """``fig`` written as ``fmt`` (one of :data:`FORMATS`)."""
+    """``fig`` written as ``fmt`` (one of :data:`FORMATS`).
+
+    Examples
+    --------
+    >>> fig = new_figure(3.0, 2.0)
+    >>> _ = fig.subplots().plot([0.0, 1.0], [0.0, 1.0])
+    >>> figure_bytes(fig, "png")[1:4]
+    b'PNG'
+    >>> figure_bytes(fig, "svg") == figure_bytes(fig, "svg")  # no dates: the same bytes each time
+    True
+    """
     if fmt not in FORMATS:
         raise ValueError(f"figure format {fmt!r}: expected one of {', '.join(FORMATS)}")
     buf = io.BytesIO()
@@ -65,6 +75,15 @@ def render(jobs: Mapping[str, FigureJob], formats: Sequence[str] = DEFAULT_FORMA
 
     Drawing takes most of a command's run time, so on several CPUs the figures are drawn in forked
     processes (which inherit the rcParams and style in force); the files are the same either way.
+
+    Examples
+    --------
+    >>> def line():
+    ...     fig = new_figure(3.0, 2.0)
+    ...     fig.subplots().plot([0.0, 1.0], [1.0, 0.0])
+    ...     return fig
+    >>> sorted(render({"line": line}, ["png", "svg"]))
+    ['line.png', 'line.svg']
     """
     formats = tuple(formats)
     for fmt in formats:
@@ -83,12 +102,27 @@ def render(jobs: Mapping[str, FigureJob], formats: Sequence[str] = DEFAULT_FORMA
 # -- building blocks ------------------------------------------------------------------------------
 
 def new_figure(width: float, height: float) -> Figure:
-    """A figure of ``width`` x ``height`` inches, laid out by constrained layout."""
+    """A figure of ``width`` x ``height`` inches, laid out by constrained layout.
+
+    Examples
+    --------
+    >>> fig = new_figure(6.4, 3.0)
+    >>> fig.get_size_inches().tolist(), type(fig.get_layout_engine()).__name__
+    ([6.4, 3.0], 'ConstrainedLayoutEngine')
+    """
     return Figure(figsize=(width, height), layout="constrained")
 
 
 def case_title(fig: Figure, title: str, case: str = "") -> None:
-    """The figure's title over a smaller line (wrapped to the figure's width) that states the case."""
+    """The figure's title over a smaller line (wrapped to the figure's width) that states the case.
+
+    Examples
+    --------
+    >>> fig = new_figure(6.4, 3.0)
+    >>> case_title(fig, "actuator forces", "TTR robot, quarter ellipse, 801 samples")
+    >>> fig.get_suptitle().splitlines()
+    ['actuator forces', 'TTR robot, quarter ellipse, 801 samples']
+    """
     chars = max(40, int(fig.get_figwidth() * 11))
     text = textwrap.fill(title, chars)
     if case:
@@ -97,20 +131,49 @@ def case_title(fig: Figure, title: str, case: str = "") -> None:
 
 
 def columns(ax) -> int:
-    """Pixel columns of ``ax`` in the PNG (at least 100): the envelope's resolution."""
+    """Pixel columns of ``ax`` in the PNG (at least 100): the envelope's resolution.
+
+    Examples
+    --------
+    >>> ax = new_figure(6.4, 3.0).subplots()
+    >>> columns(ax) > 100  # about the axes' width in PNG pixels
+    True
+    """
     fig = ax.get_figure()
     width = ax.get_position().width * fig.get_figwidth() * PNG_DPI
     return max(100, int(width * COLUMNS_PER_PIXEL))
 
 
 def series(ax, t: np.ndarray, y: np.ndarray, **style):
-    """Plot ``y(t)`` reduced to its envelope over the axes' pixel columns; returns the line."""
+    """Plot ``y(t)`` reduced to its envelope over the axes' pixel columns; returns the line.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> ax = new_figure(6.4, 3.0).subplots()
+    >>> t = np.linspace(0.0, 8.0, 100_001)
+    >>> line = series(ax, t, np.sin(40 * t))
+    >>> line.get_xdata().size < t.size  # reduced to its envelope, extremes kept
+    True
+    >>> float(line.get_ydata().max()) == float(np.sin(40 * t).max())
+    True
+    """
     tr, yr = envelope(t, y, columns(ax))
     (line,) = ax.plot(tr, yr, **style)
     return line
 
 
 def time_axis(ax, t: np.ndarray, label: bool) -> None:
+    """A time axis over ``t`` (s) with a light grid; labelled ``t [s]`` when ``label`` (the bottom panel).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> ax = new_figure(6.4, 3.0).subplots()
+    >>> time_axis(ax, np.linspace(0.0, 8.0, 9), label=True)
+    >>> [float(x) for x in ax.get_xlim()], ax.get_xlabel()
+    ([0.0, 8.0], 't [s]')
+    """
     ax.grid(True, alpha=0.3)
     if t[-1] > t[0]:
         ax.set_xlim(t[0], t[-1])
@@ -119,14 +182,30 @@ def time_axis(ax, t: np.ndarray, label: bool) -> None:
 
 
 def events(ax, times: Sequence[float], **style) -> None:
-    """Thin vertical lines at the given instants (breakpoints, steps)."""
+    """Thin vertical lines at the given instants (breakpoints, steps).
+
+    Examples
+    --------
+    >>> ax = new_figure(6.4, 3.0).subplots()
+    >>> events(ax, [1.0, 7.0])
+    >>> [line.get_xdata()[0] for line in ax.get_lines()]
+    [1.0, 7.0]
+    """
     kw = {"color": "0.6", "linewidth": 0.6, "linestyle": ":", **style}
     for x in times:
         ax.axvline(x, **kw)
 
 
 def legend_outside(ax, **kw):
-    """The axes' legend to its right, outside the data area."""
+    """The axes' legend to its right, outside the data area.
+
+    Examples
+    --------
+    >>> ax = new_figure(6.4, 3.0).subplots()
+    >>> _ = ax.plot([0.0, 1.0], [0.0, 1.0], label="f10")
+    >>> [text.get_text() for text in legend_outside(ax).get_texts()]
+    ['f10']
+    """
     return ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize="small",
                      **kw)
 
@@ -140,7 +219,19 @@ DETAIL_SHOWN = 3.0
 
 def detail_window(t: np.ndarray, cycle: float | None, y: np.ndarray) -> tuple[float, float] | None:
     """The time window of a detail panel: ``DETAIL_SHOWN`` weave cycles (``cycle``, s) around the
-    largest ``|y|``, or None when the panel shows few enough cycles to read them."""
+    largest ``|y|``, or None when the panel shows few enough cycles to read them.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 100.0, 10_001)
+    >>> y = np.sin(2 * np.pi * t) * np.exp(-((t - 30.0) / 10.0) ** 2)
+    >>> lo, hi = detail_window(t, 1.0, y)  # 100 cycles of 1 s: 3 of them around the peak
+    >>> round(hi - lo, 6), bool(lo < 30.0 < hi)
+    (3.0, True)
+    >>> detail_window(t, 10.0, y) is None  # 10 cycles can be read whole
+    True
+    """
     span = float(t[-1] - t[0])
     if not cycle or cycle <= 0 or span <= DETAIL_CYCLES * cycle:
         return None
@@ -151,7 +242,15 @@ def detail_window(t: np.ndarray, cycle: float | None, y: np.ndarray) -> tuple[fl
 
 
 def window(t: np.ndarray, lo: float, hi: float) -> slice:
-    """The samples of ``t`` in ``[lo, hi]``, one more on each side, as a slice."""
+    """The samples of ``t`` in ``[lo, hi]``, one more on each side, as a slice.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> t[window(t, 0.3, 0.5)]
+    array([0.2, 0.3, 0.4, 0.5, 0.6])
+    """
     a = max(int(np.searchsorted(t, lo, "left")) - 1, 0)
     b = min(int(np.searchsorted(t, hi, "right")) + 1, len(t))
     return slice(a, b)
@@ -163,7 +262,15 @@ LABEL_WRAP = 16
 
 
 def unit_label(name: str, unit: str) -> str:
-    """``"name [unit]"``, on two lines when longer than :data:`LABEL_WRAP` characters."""
+    """``"name [unit]"``, on two lines when longer than :data:`LABEL_WRAP` characters.
+
+    Examples
+    --------
+    >>> unit_label("f10", "N")
+    'f10 [N]'
+    >>> unit_label("shoulder_lift_joint", "rad/s^2").splitlines()
+    ['shoulder_lift_joint', '[rad/s^2]']
+    """
     if not unit:
         return name
     sep = "\n" if len(name) + len(unit) + 3 > LABEL_WRAP else " "
@@ -172,6 +279,12 @@ def unit_label(name: str, unit: str) -> str:
 
 def color(k: int) -> str:
     """The ``k``-th colour of the cycle in force now (``axes.prop_cycle``), fixed at build time so
-    that a style applied around the builder holds when the figure is written later."""
+    that a style applied around the builder holds when the figure is written later.
+
+    Examples
+    --------
+    >>> color(0), color(1)  # matplotlib's default cycle
+    ('#1f77b4', '#ff7f0e')
+    """
     colors = matplotlib.rcParams["axes.prop_cycle"].by_key().get("color") or ["k"]
     return matplotlib.colors.to_hex(colors[k % len(colors)])

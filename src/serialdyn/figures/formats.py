@@ -9,7 +9,18 @@ DEFAULT_FORMATS = ("png", "svg")
 
 
 def parse_formats(text: str) -> tuple[str, ...]:
-    """``"png,svg,pdf"`` to ``("png", "svg", "pdf")``; raises ValueError naming the bad entry."""
+    """``"png,svg,pdf"`` to ``("png", "svg", "pdf")``; raises ValueError naming the bad entry.
+
+    Examples
+    --------
+    >>> parse_formats("png, SVG,png")
+    ('png', 'svg')
+    >>> try:
+    ...     parse_formats("png,jpg")
+    ... except ValueError as exc:
+    ...     print(str(exc).split(";")[0])
+    --formats 'png,jpg': 'jpg' is not a figure format
+    """
     out: list[str] = []
     for item in text.split(","):
         fmt = item.strip().lower()
