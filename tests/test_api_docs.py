@@ -56,6 +56,8 @@ WITH_EXAMPLES = (
     "serialdyn.studies.result",
     "serialdyn.figures.core",
     "serialdyn.figures.check",
+    "serialdyn.figures.ttr",
+    "serialdyn.figures.weld",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

@@ -29,12 +29,29 @@ def _names(case) -> tuple[tuple[str, ...], tuple[str, ...]]:
 
 
 def is_papers_case(case) -> bool:
-    """The paper's Figs. 2-4: the quarter ellipse, weaving, the paper's parameters."""
+    """The paper's Figs. 2-4: the quarter ellipse, weaving, the paper's parameters.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> from serialdyn.robots.ttr import TTRParameters
+    >>> is_papers_case(case), is_papers_case(paper_case(TTRParameters(m3=3.0), samples=201))
+    (True, False)
+    """
     return case.span.value == "quarter" and case.weaving and case.params == type(case.params)()
 
 
 def case_text(case) -> str:
-    """The case in words: span, time, weave, samples."""
+    """The case in words: span, time, weave, samples.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> case_text(case)
+    'quarter ellipse, 0 ≤ t ≤ 8 s, weaving on (φ32* = 0.02 rad, ν = 0.5 1/s), 201 samples'
+    """
     p = case.params
     weave = (f"weaving on (φ32* = {p.phi_star:g} rad, ν = {p.nu:g} 1/s)" if case.weaving
              else "weaving off (φ32 = 0)")
@@ -58,7 +75,20 @@ def _panel(fig: Figure, ax, case, j: int, label: bool, detail_ax=None) -> None:
 
 
 def detail(case) -> tuple[float, float] | None:
-    """The time window of the detail panels, s, or None when the weave cycles can be read whole."""
+    """The time window of the detail panels, s, or None when the weave cycles can be read whole.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> detail(case) is None  # 4 weave cycles in 8 s: no detail panel needed
+    True
+    >>> from serialdyn.robots.ttr import TTRParameters
+    >>> fast = paper_case(TTRParameters(nu=5.0), samples=2001)  # 40 cycles merge into a band
+    >>> lo, hi = detail(fast)
+    >>> round(hi - lo, 6)  # s: 3 cycles of 0.2 s
+    0.6
+    """
     return detail_window(case.curves.t, _weave_cycle(case), case.curves.Q[:, -1])
 
 
@@ -87,7 +117,16 @@ def _detail(ax, case, j: int, win: tuple[float, float], label: bool) -> None:
 
 
 def forces_figure(case) -> Figure:
-    """f10, f21 and m32 over time, one panel each, sharing the time axis."""
+    """f10, f21 and m32 over time, one panel each, sharing the time axis.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> fig = forces_figure(case)
+    >>> [ax.get_ylabel() for ax in fig.axes]
+    ['f10 [N]', 'f21 [N]', 'm32 [N m]']
+    """
     n = case.curves.Q.shape[1]
     fig = new_figure(6.4, 1.9 * n + 1.2)
     main, details, win = _with_details(fig, case, n)
@@ -102,7 +141,16 @@ def forces_figure(case) -> Figure:
 
 
 def force_figure(case, j: int) -> Figure:
-    """One actuator's force or torque over time: the paper's Fig. 2, 3 or 4 in its own case."""
+    """One actuator's force or torque over time: the paper's Fig. 2, 3 or 4 in its own case.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> fig = force_figure(case, 2)
+    >>> fig.get_suptitle().splitlines()[0]
+    "TTR robot: torque m32 of the third actuator (the paper's Fig. 4)"
+    """
     names, _ = _names(case)
     fig = new_figure(6.4, 4.0)
     main, details, win = _with_details(fig, case, 1)
@@ -117,7 +165,19 @@ def force_figure(case, j: int) -> Figure:
 
 def ttr_figures(case) -> dict[str, FigureJob]:
     """The figures of a TTR case, to draw with :func:`serialdyn.figures.render`: ``forces`` and
-    one per actuator, named by it (``f10``, ``f21``, ``m32``)."""
+    one per actuator, named by it (``f10``, ``f21``, ``m32``).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> from serialdyn.figures import render
+    >>> jobs = ttr_figures(case)
+    >>> list(jobs)
+    ['forces', 'f10', 'f21', 'm32']
+    >>> sorted(render({"m32": jobs["m32"]}, ["svg"]))
+    ['m32.svg']
+    """
     names, _ = _names(case)
     jobs: dict[str, FigureJob] = {"forces": partial(forces_figure, case)}
     jobs.update({name: partial(force_figure, case, j) for j, name in enumerate(names)})

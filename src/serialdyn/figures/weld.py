@@ -37,7 +37,15 @@ SEAM_SAMPLES = 400
 # -- the case -------------------------------------------------------------------------------------
 
 def weave_cycle(run) -> float | None:
-    """Period of the weave, s, or None without one."""
+    """Period of the weave, s, or None without one.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> weave_cycle(run)  # s: the seam file's 0.5 Hz
+    2.0
+    """
     weave = run.spec.weave
     if weave is None:
         return None
@@ -48,7 +56,15 @@ def weave_cycle(run) -> float | None:
 
 
 def case_text(run) -> str:
-    """Robot, seam, weave on or off, samples: the line under every weld figure's title."""
+    """Robot, seam, weave on or off, samples: the line under every weld figure's title.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> print(case_text(run).split("; ")[1])
+    robot ttr, seam line, length 0.180278 m, weave on: raised-cosine on joint phi32, 101 samples over 10.0139 s
+    """
     spec, robot = run.spec, run.robot
     weave = spec.weave
     if weave is None:
@@ -64,7 +80,15 @@ def case_text(run) -> str:
 def torch_points(run) -> list[tuple[str, np.ndarray]]:
     """The traced points, labelled by role: the torch tip first (the tool point when the seam file
     gives a tool offset, else the robot's own tip), then the tracked point and the flange where
-    they differ from it. Positions (N, 3), m, T0."""
+    they differ from it. Positions (N, 3), m, T0.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> [(label, points.shape) for label, points in torch_points(run)]  # m, T0
+    [('torch tip G', (101, 3)), ('tracked point O3', (101, 3))]
+    """
     tracked, tip = run.ik.point.name, run.robot.tip_point.name
     has_tool = bool(np.any(run.spec.tool.offset))
     if has_tool or tracked == tip:
@@ -130,7 +154,16 @@ def _time_panels(run, rows: int, data, labels, title: str, width: float = 6.4, r
 
 
 def joints_figure(run) -> Figure:
-    """Joint values, rates and accelerations over time: one row per joint, three columns."""
+    """Joint values, rates and accelerations over time: one row per joint, three columns.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> fig = joints_figure(run)
+    >>> len(fig.axes), fig.axes[0].get_ylabel(), fig.axes[2].get_ylabel()  # 3 joints x (q, dq, ddq)
+    (9, 'lambda10 [m]', 'lambda10 [m/s^2]')
+    """
     m, robot = run.motion, run.robot
     n = robot.n
     units = joint_units(robot).position
@@ -155,7 +188,15 @@ def joints_figure(run) -> Figure:
 
 
 def forces_figure(run) -> Figure:
-    """Actuator forces and torques over time, one panel each, labelled by actuator and unit."""
+    """Actuator forces and torques over time, one panel each, labelled by actuator and unit.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> [ax.get_ylabel() for ax in forces_figure(run).axes]
+    ['f10 [N]', 'f21 [N]', 'm32 [N m]']
+    """
     robot = run.robot
     names, units = robot.actuator_names, joint_units(robot).force
     labels = [unit_label(a, u) for a, u in zip(names, units, strict=True)]
@@ -163,7 +204,16 @@ def forces_figure(run) -> Figure:
 
 
 def power_figure(run) -> Figure:
-    """Actuator powers ``Q dq`` and their sum over time; the legend beside the axes."""
+    """Actuator powers ``Q dq`` and their sum over time; the legend beside the axes.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> fig = power_figure(run)
+    >>> fig.axes[0].get_ylabel(), fig.get_suptitle().splitlines()[0]
+    ('power Q dq [W]', 'Actuator powers along the weld')
+    """
     t, power = run.motion.t, run.sizing.power
     fig = new_figure(7.4, 4.2)
     ax = fig.subplots()
@@ -180,7 +230,15 @@ def power_figure(run) -> Figure:
 
 def diagnostics_figure(run) -> Figure:
     """Manipulability and ``sigma_min / sigma_max`` of the task Jacobian and of the tip's, with the
-    singularity threshold and the instants where something steps."""
+    singularity threshold and the instants where something steps.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> [ax.get_ylabel() for ax in diagnostics_figure(run).axes]
+    ['manipulability', 'sigma_min / sigma_max']
+    """
     t = run.motion.t
     tip = run.robot.tip_point.name
     traces = [(f"task ({run.ik.point.name})", run.task), (f"{tip} (all joints)", run.tip_jacobian)]
@@ -232,7 +290,16 @@ def _axis_label(e: np.ndarray) -> str:
 
 
 def path_3d_figure(run) -> Figure:
-    """The programmed seam, the target and the traced points in 3D (T0), equal scales."""
+    """The programmed seam, the target and the traced points in 3D (T0), equal scales.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> fig = path_3d_figure(run)
+    >>> fig.axes[0].name, fig.get_suptitle().splitlines()[0]
+    ('3d', 'Torch tip over the seam (T0)')
+    """
     curves = _curves(run)
     fig = new_figure(7.6, 5.6)
     ax = fig.add_subplot(projection="3d")
@@ -260,14 +327,32 @@ def path_3d_figure(run) -> Figure:
 
 
 def plane_of_seam(run):
-    """``(origin, e1, e2)`` of a planar seam, or None."""
+    """``(origin, e1, e2)`` of a planar seam, or None.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> origin, e1, e2 = plane_of_seam(run)  # the straight seam lies in the horizontal plane z0 = 1 m
+    >>> origin.round(3), e1, e2
+    (array([0.05 , 0.175, 1.   ]), array([1., 0., 0.]), array([0., 1., 0.]))
+    """
     seam = run.spec.seam
     return plane_of(seam.at_arc_length(np.linspace(0.0, seam.length, SEAM_SAMPLES)).position)
 
 
 def path_plane_figure(run) -> Figure:
     """The curves projected on the seam's plane, equal scales, with a detail of a few weave cycles
-    when the weave merges into a band at the seam's scale."""
+    when the weave merges into a band at the seam's scale.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> fig = path_plane_figure(run)
+    >>> fig.axes[0].get_xlabel(), fig.axes[0].get_ylabel()
+    ('x0 [m]', 'y0 [m]')
+    """
     origin, e1, e2 = plane_of_seam(run)
     aligned = np.abs(e1).max() == 1.0 and np.abs(e2).max() == 1.0
     ref = np.zeros(3) if aligned else origin
@@ -317,7 +402,19 @@ def path_plane_figure(run) -> Figure:
 def weld_figures(run) -> dict[str, FigureJob]:
     """The figures of a weld, to draw with :func:`serialdyn.figures.render`: ``joints``, ``forces``,
     ``power``, ``tip_path_3d``, ``diagnostics``, ``tip_path_plane`` for a planar seam, and ``process``
-    and ``deposit_map``."""
+    and ``deposit_map``.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> from serialdyn.figures import render
+    >>> jobs = weld_figures(run)
+    >>> list(jobs)
+    ['joints', 'forces', 'power', 'tip_path_3d', 'diagnostics', 'tip_path_plane', 'process', 'deposit_map']
+    >>> sorted(render({"forces": jobs["forces"]}, ["png"]))
+    ['forces.png']
+    """
     jobs: dict[str, FigureJob] = {
         "joints": partial(joints_figure, run),
         "forces": partial(forces_figure, run),
@@ -334,10 +431,27 @@ def weld_figures(run) -> dict[str, FigureJob]:
 
 
 def process_figure(run) -> Figure:
-    """Travel speed, heat input and deposit per length along the seam (:mod:`serialdyn.weld.process`)."""
+    """Travel speed, heat input and deposit per length along the seam (:mod:`serialdyn.weld.process`).
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> process_figure(run).axes[0].get_ylabel()  # no [process] table: the travel speed alone
+    'travel speed [mm/s]'
+    """
     return run.process.metrics.plot("travel speed, heat input and deposit along the seam", case_text(run))
 
 
 def deposit_map_figure(run) -> Figure:
-    """The time density of the torch tip over the bead, as a heat map (:mod:`serialdyn.weld.process`)."""
+    """The time density of the torch tip over the bead, as a heat map (:mod:`serialdyn.weld.process`).
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
+    >>> fig = deposit_map_figure(run)
+    >>> fig.get_suptitle().splitlines()[0], fig.axes[0].get_ylabel()
+    ('deposit map of G over the bead', 'across the seam w [mm]')
+    """
     return run.process.deposit.plot(f"deposit map of {run.process.bead_point} over the bead", case_text(run))
