@@ -118,7 +118,19 @@ def _edges(c: np.ndarray) -> np.ndarray:
 
 def sweep_figures(result) -> dict[str, FigureJob]:
     """The figures of a study, to draw with :func:`serialdyn.figures.render`: ``pareto`` where it has two
-    objectives, ``map`` where it has two numeric variables."""
+    objectives, ``map`` where it has two numeric variables.
+
+    Examples
+    --------
+    >>> from serialdyn.studies import parse_study, sweep
+    >>> study = parse_study('[variables]\\nweave.frequency = [0.5, 1.0]\\n[weld]\\nsample_rate = 10\\n'
+    ...                     '[objectives]\\npeak.m32 = "min"\\nenergy = "min"\\n')
+    >>> jobs = sweep_figures(sweep("ttr", "ttr_line", study, workers=0))
+    >>> list(jobs)  # two objectives: their Pareto front; one variable: no map
+    ['pareto']
+    >>> jobs["pareto"]().axes[0].get_xlabel()
+    'peak.m32 [N m]'
+    """
     jobs: dict[str, FigureJob] = {}
     if len(result.study.pareto) == 2:
         jobs["pareto"] = partial(pareto_figure, result)
