@@ -58,6 +58,7 @@ WITH_EXAMPLES = (
     "serialdyn.figures.check",
     "serialdyn.figures.ttr",
     "serialdyn.figures.weld",
+    "serialdyn.report.scene",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

@@ -16,7 +16,23 @@ from serialdyn.report.scene import Scene
 
 
 def report_files(scene: Scene, files: Mapping[str, bytes]) -> dict[str, bytes]:
-    """``{"scene.json": ..., "report.html": ...}`` for an output folder's ``files`` and its scene."""
+    """``{"scene.json": ..., "report.html": ...}`` for an output folder's ``files`` and its scene.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from serialdyn.io.output import write_folder
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=101)
+    >>> files = case.files(figures=False)
+    >>> report = report_files(ttr_scene(case), files)
+    >>> sorted(report)
+    ['report.html', 'scene.json']
+    >>> out = Path(tempfile.mkdtemp()) / "paper"
+    >>> sorted(p.name for p in write_folder(out, {**files, **report}))
+    ['report.html', 'scene.json', 'summary.md', 'ttr.csv']
+    """
     data = scene.to_json()
     return {"scene.json": data, "report.html": report_html({**files, "scene.json": data})}
 

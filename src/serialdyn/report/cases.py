@@ -41,7 +41,18 @@ def _force_label(units: tuple[str, ...]) -> str:
 
 def ttr_scene(case) -> Scene:
     """The TTR robot along the paper's ellipse: O3 follows the seam (eq. 8-9), the electrode tip G
-    weaves with phi32; singular instants of the tip's Jacobian (det J = 0) marked."""
+    weaves with phi32; singular instants of the tip's Jacobian (det J = 0) marked.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=101)
+    >>> scene = ttr_scene(case)
+    >>> scene.title, scene.path_label
+    ('TTR welding robot along the elliptic seam', 'torch tip G')
+    >>> [plot.title for plot in scene.plots][:2]
+    ["Actuator forces (the paper's Figs. 2-4)", 'Actuator powers Q dq']
+    """
     from serialdyn.figures.ttr import case_text
 
     robot = case.robot
@@ -80,7 +91,15 @@ def ttr_scene(case) -> Scene:
 
 def weld_scene(run) -> Scene:
     """A weld: the robot along the seam with its tool and torch, the traced torch tip, the singular
-    instants of both Jacobians, the first joint-limit violations and the force steps."""
+    instants of both Jacobians, the first joint-limit violations and the force steps.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> scene = weld_scene(weld("ttr", "ttr_line", time={"sample_rate": 10}))
+    >>> scene.path_label, len(scene.t), [plot.csv for plot in scene.plots]
+    ('torch tip G', 101, ['forces.csv', 'forces.csv', 'diagnostics.csv'])
+    """
     from serialdyn.figures.weld import case_text
 
     robot, spec, motion = run.robot, run.spec, run.motion

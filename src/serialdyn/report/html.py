@@ -29,7 +29,16 @@ LINKED = (".csv", ".md", ".png", ".svg", ".pdf", ".eps", ".json")
 
 
 class ReportError(ValueError):
-    """An output folder the report cannot be built from; the message says what is missing."""
+    """An output folder the report cannot be built from; the message says what is missing.
+
+    Examples
+    --------
+    >>> try:
+    ...     report_html({"summary.md": b"# run"})
+    ... except ReportError as exc:
+    ...     print(str(exc).split(";")[0])
+    scene.json: missing from the folder
+    """
 
 
 @cache
@@ -102,7 +111,18 @@ def _json_script(data: dict) -> str:
 
 def report_html(files: Mapping[str, bytes]) -> bytes:
     """``report.html`` of an output folder given as ``{file name: bytes}`` (``scene.json``, the CSVs
-    it names, ``summary.md``)."""
+    it names, ``summary.md``).
+
+    Examples
+    --------
+    >>> from serialdyn.report import ttr_scene
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=101)
+    >>> files = {**case.files(figures=False), "scene.json": ttr_scene(case).to_json()}
+    >>> page = report_html(files)
+    >>> page.startswith(b"<!DOCTYPE html>"), b"https://" in page.split(b"<script")[0]  # self-contained
+    (True, False)
+    """
     if "scene.json" not in files:
         raise ReportError("scene.json: missing from the folder; write the folder with --html "
                           "(serialdyn ttr --html, serialdyn weld ... --html, serialdyn track ... --html)")

@@ -33,7 +33,14 @@ AXIS_FRACTION = 0.08
 @dataclass(frozen=True)
 class Event:
     """Something to mark on the path: ``kind`` ("singular", "limit", "step", or "shift" where the
-    seam deviates), a label, the time (s) and where the torch tip is then (m, T0)."""
+    seam deviates), a label, the time (s) and where the torch tip is then (m, T0).
+
+    Examples
+    --------
+    >>> event = Event("singular", "tip Jacobian singular", 2.0, (0.1, 0.2, 0.85))
+    >>> event.kind, event.t
+    ('singular', 2.0)
+    """
 
     kind: str
     label: str
@@ -43,7 +50,14 @@ class Event:
 
 @dataclass(frozen=True)
 class Plot:
-    """A time plot of the report: columns of a CSV of the output folder, by header name."""
+    """A time plot of the report: columns of a CSV of the output folder, by header name.
+
+    Examples
+    --------
+    >>> plot = Plot("Actuator forces", "ttr.csv", ("f10 [N]", "f21 [N]"), "force [N]")
+    >>> plot.csv, plot.columns, plot.log
+    ('ttr.csv', ('f10 [N]', 'f21 [N]'), False)
+    """
 
     title: str
     csv: str
@@ -54,7 +68,13 @@ class Plot:
 
 @dataclass(frozen=True)
 class Curve:
-    """A path drawn in the 3D view for the whole weld: its label and points (M, 3), m, T0."""
+    """A path drawn in the 3D view for the whole weld: its label and points (M, 3), m, T0.
+
+    Examples
+    --------
+    >>> Curve("real seam", [[0.0, 0.1, 1.0], [0.1, 0.1, 1.0]]).label
+    'real seam'
+    """
 
     label: str
     points: list
@@ -89,6 +109,16 @@ class Scene:
         The columns whose values at the slider's time the report prints, one table per CSV.
     curves : list of Curve
         Further paths drawn beside the seam (the real seam of a tracked weld).
+
+    Examples
+    --------
+    >>> from serialdyn.report import ttr_scene
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> scene = ttr_scene(paper_case(samples=101))
+    >>> scene.robot, scene.joint_names, len(scene.t), len(scene.origins[0])  # frames; O0..O3
+    ('ttr', ('lambda10', 'lambda21', 'phi32'), 101, 4)
+    >>> Scene.from_json(scene.to_json()).to_json() == scene.to_json()  # what report.html reads
+    True
     """
 
     title: str
@@ -123,7 +153,15 @@ class Scene:
 
 
 def frame_indices(samples: int, frames: int = FRAMES) -> np.ndarray:
-    """Up to ``frames`` sample indices, evenly spaced, first and last included."""
+    """Up to ``frames`` sample indices, evenly spaced, first and last included.
+
+    Examples
+    --------
+    >>> frame_indices(1001, frames=5)
+    array([   0,  250,  500,  750, 1000])
+    >>> frame_indices(3)
+    array([0, 1, 2])
+    """
     return np.unique(np.linspace(0, samples - 1, min(frames, samples)).round().astype(np.int64))
 
 
@@ -132,6 +170,14 @@ def robot_poses(robot: Robot, motion: Motion, tool: list[BodyPoint], frames: int
 
     ``tool`` lists the tool's points from the flange to the torch tip; the polyline starts at the
     origin of the first one's body.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> robot = ttr_robot()
+    >>> idx, origins, axes, tool = robot_poses(robot, ttr_motion(samples=11), [robot.tip_point], frames=3)
+    >>> idx, origins.shape, axes.shape, tool.shape
+    (array([ 0,  5, 10]), (3, 4, 3), (3, 3, 2, 3), (3, 2, 3))
     """
     idx = frame_indices(motion.samples, frames)
     m = Motion(motion.t[idx], motion.q[idx], motion.dq[idx], motion.ddq[idx])
@@ -148,6 +194,15 @@ def robot_poses(robot: Robot, motion: Motion, tool: list[BodyPoint], frames: int
 
 
 def decimated(points: np.ndarray, limit: int = PATH_POINTS) -> np.ndarray:
+    """At most about ``limit`` of ``points`` (M, 3), evenly spaced, the first and the last kept.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> points = np.zeros((10_001, 3))
+    >>> decimated(points, limit=100).shape
+    (100, 3)
+    """
     n = len(points)
     if n <= limit:
         return points
@@ -155,11 +210,29 @@ def decimated(points: np.ndarray, limit: int = PATH_POINTS) -> np.ndarray:
 
 
 def singular_events(t: np.ndarray, tip: np.ndarray, singular: np.ndarray, what: str) -> list[Event]:
-    """One event at the start of each run of singular samples."""
+    """One event at the start of each run of singular samples.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 5)
+    >>> tip = np.zeros((5, 3))
+    >>> [(e.t, e.label) for e in singular_events(t, tip, np.array([0, 1, 1, 0, 1], bool), "tip Jacobian")]
+    [(0.25, 'tip Jacobian singular'), (1.0, 'tip Jacobian singular')]
+    """
     starts = np.flatnonzero(singular & ~np.r_[False, singular[:-1]])
     return [Event("singular", f"{what} singular", float(t[k]), tuple(float(x) for x in tip[k])) for k in starts]
 
 
 def at_time(t: np.ndarray, tip: np.ndarray, when: float) -> tuple[float, float, float]:
+    """The point of ``tip`` (N, 3), m, at the first sample of ``t`` (s) not before ``when``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 3)
+    >>> at_time(t, np.array([[0.0, 0.0, 1.0], [0.1, 0.0, 1.0], [0.2, 0.0, 1.0]]), 0.4)
+    (0.1, 0.0, 1.0)
+    """
     k = int(np.clip(np.searchsorted(t, when), 0, len(t) - 1))
     return tuple(float(x) for x in tip[k])
