@@ -1,10 +1,11 @@
 """Screenshots of the HTML reports shown in the README (docs/figures/report_*.png).
 
-    .venv/bin/python docs/figures/screenshots.py
+    .venv/bin/python docs/figures/screenshots.py [ttr] [ur5] [track]
 
-Writes the TTR case and a UR5 weld with --html into a temporary folder, opens each report in
-headless chromium (as the browser tests do), moves the slider to mid-weld, zooms on the seam for
-the TTR robot, and saves a screenshot of the page.
+Writes the TTR case, a UR5 weld and the paper's weld tracked in closed loop with --html into a
+temporary folder (those named, or all three), opens each report in headless chromium (as the
+browser tests do), moves the slider to mid-weld (past the seam's shift for the tracked weld),
+zooms on the seam for the TTR robot, and saves a screenshot of the page.
 """
 
 from __future__ import annotations
@@ -40,16 +41,21 @@ def shoot(report: Path, out: Path, frame: float, zoom: bool) -> None:
         context.close()
 
 
-def main_() -> None:
+def main_(names: list[str]) -> None:
     figures = ROOT / "docs" / "figures"
+    seams = ROOT / "examples" / "seams"
+    cases = {
+        "ttr": (["ttr", "--html"], 0.4, True),
+        "ur5": (["weld", str(robot_data(UR5)), "--seam", str(seams / "line_zigzag.toml"), "--html"], 0.5, False),
+        "track": (["track", "ttr", "--seam", str(seams / "paper.toml"), "--html"], 0.6, True),
+    }
     with tempfile.TemporaryDirectory() as tmp:
-        ttr, ur5 = Path(tmp) / "ttr", Path(tmp) / "ur5"
-        assert main(["ttr", "--out", str(ttr), "--html"]) == 0
-        assert main(["weld", str(robot_data(UR5)), "--seam", str(ROOT / "examples" / "seams" / "line_zigzag.toml"),
-                     "--out", str(ur5), "--html"]) == 0
-        shoot(ttr / "report.html", figures / "report_ttr.png", 0.4, zoom=True)
-        shoot(ur5 / "report.html", figures / "report_ur5.png", 0.5, zoom=False)
+        for name in names or cases:
+            args, frame, zoom = cases[name]
+            out = Path(tmp) / name
+            assert main([*args, "--out", str(out)]) == 0
+            shoot(out / "report.html", figures / f"report_{name}.png", frame, zoom)
 
 
 if __name__ == "__main__":
-    main_()
+    main_(sys.argv[1:])

@@ -1,4 +1,4 @@
-"""``serialdyn report DIR``: build ``report.html`` from an output folder of ``ttr`` or ``weld``."""
+"""``serialdyn report DIR``: build ``report.html`` from an output folder of ``ttr``, ``weld`` or ``track``."""
 
 from __future__ import annotations
 
@@ -16,8 +16,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "report",
         help="build report.html (3D animation, plots, tables; opens offline) from an output folder",
-        description="Build DIR/report.html from the files of an output folder written by serialdyn ttr or "
-        "serialdyn weld with --html (scene.json, the CSVs, summary.md): one self-contained file.",
+        description="Build DIR/report.html from the files of an output folder written by serialdyn ttr, weld or "
+        "track with --html (scene.json, the CSVs, summary.md): one self-contained file.",
     )
     p.add_argument("dir", type=Path, metavar="DIR", help="the output folder")
     p.set_defaults(func=run)

@@ -162,7 +162,7 @@ def track_scene(result) -> Scene:
     ideal = tuple(f"u_ideal_{n} [{u}]" for n, u in zip(robot.actuator_names, units.force, strict=True))
     deviation = ("deviation_normal [mm]", "deviation_binormal [mm]")
     return Scene(
-        title=f"Seam tracking: {r.scenario.title}",
+        title=f"Seam tracking: {r.seam_title}",
         case=case_text(r),
         robot=robot.name,
         joint_names=robot.joint_names,
