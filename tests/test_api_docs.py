@@ -33,6 +33,21 @@ WITH_EXAMPLES = (
     "serialdyn.diagnostics",
     "serialdyn.oracles",
     "serialdyn.figures.reduce",
+    "serialdyn.model",
+    "serialdyn.motion",
+    "serialdyn.motion.torch",
+    "serialdyn.ik",
+    "serialdyn.symbolic",
+    "serialdyn.codegen",
+    "serialdyn.tolerance",
+    "serialdyn.progress",
+    "serialdyn.resources",
+    "serialdyn.streaming",
+    "serialdyn.io",
+    "serialdyn.io.output",
+    "serialdyn.io.tables",
+    "serialdyn.robots",
+    "serialdyn.robots.ttr",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.
