@@ -17,7 +17,9 @@ so a table of 5e6 rows and 26 columns is written with a few MB beside its column
 Every format reads back to the same doubles bit for bit (in CSV, -0.0 as 0.0).
 
 :func:`write_chunks` writes a table whose rows come in chunks as they are computed (a run too long
-to hold its table), holding a few chunks at a time.
+to hold its table), holding a few chunks at a time; :func:`write_rows` computes and formats the
+chunks of a CSV in forked processes, with orjson's shortest round-trip formatting (which writes
+``0.0`` and ``1e-5`` for pyarrow's ``0`` and ``0.00001``, the same doubles).
 """
 
 from __future__ import annotations
@@ -25,7 +27,8 @@ from __future__ import annotations
 import io
 import os
 import shutil
-from collections.abc import Iterable, Iterator, Sequence
+from collections import deque
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import BinaryIO
@@ -262,6 +265,94 @@ def write_chunks(fh: BinaryIO, names: Sequence[str], chunks: Iterable[Sequence[n
     return rows
 
 
+def write_rows(fh: BinaryIO, names: Sequence[str], rows: Callable[[int], Sequence[np.ndarray]],
+               starts: Sequence[int], fmt: str = "csv", units: Sequence[str] | None = None,
+               processes: int | None = None, done: Callable[[int], object] | None = None) -> int:
+    """Write a table whose rows ``rows(start)`` (one array (k,) per column) are computed for each of
+    ``starts`` in order: as :func:`write_chunks`, but a CSV is computed and formatted in forked
+    processes (``processes``, default the CPUs), each chunk's text made by orjson's shortest
+    round-trip formatting (three times faster than pyarrow's); the text is written in order.
+
+    ``rows`` must not use threads of its own that a fork would leave behind (a numba parallel
+    loop): then ``processes=1`` computes and formats in threads. ``done(k)`` is called as each chunk
+    of ``k`` rows is written. Returns the rows written.
+
+    Examples
+    --------
+    >>> import io
+    >>> import numpy as np
+    >>> sink = io.BytesIO()
+    >>> write_rows(sink, ["t", "y"], lambda a: [np.arange(a, a + 2.0), -np.zeros(2)], [0, 2], processes=1)
+    4
+    >>> sink.getvalue().decode().splitlines()
+    ['t,y', '0,0', '1,0', '2,0', '3,0']
+    """
+    import multiprocessing
+
+    workers = max(1, cpu_count() if processes is None else processes)
+    if (fmt != "csv" or workers < 2 or len(starts) < 2 or "fork" not in multiprocessing.get_all_start_methods()
+            or not _has_orjson()):
+        from serialdyn.streaming import ordered_map
+
+        def computed() -> Iterator[Sequence[np.ndarray]]:
+            for columns in ordered_map(rows, starts, 1 if processes == 1 else None):
+                yield columns
+                if done is not None:
+                    done(len(columns[0]))
+
+        return write_chunks(fh, names, computed(), fmt, units)
+    from concurrent.futures import ProcessPoolExecutor
+
+    names = list(names)
+    for name in names:
+        _csv_name(name)
+    _ROWS[:] = [names, units, rows]
+    fh.write((",".join(names) + "\n").encode())
+    total = 0
+    try:
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+            pending: deque = deque()
+            for start in starts:
+                pending.append(pool.submit(_csv_rows, start))
+                while len(pending) > 2 * workers:
+                    total += _put(fh, *pending.popleft().result(), done)
+            while pending:
+                total += _put(fh, *pending.popleft().result(), done)
+    finally:
+        _ROWS.clear()
+    return total
+
+
+def _put(fh: BinaryIO, count: int, text: bytes, done: Callable[[int], object] | None) -> int:
+    fh.write(text)
+    if done is not None:
+        done(count)
+    return count
+
+
+_ROWS: list = []
+# Forked workers read the rows function from this list, inherited at the fork: it need not pickle.
+
+
+def _has_orjson() -> bool:
+    import importlib.util
+
+    return importlib.util.find_spec("orjson") is not None
+
+
+def _csv_rows(start: int) -> tuple[int, bytes]:
+    import orjson
+
+    names, units, rows = _ROWS
+    arrays = _columns(names, list(rows(start)), units)
+    # Adding 0.0 turns -0.0 into 0.0, which readers of the table would take for a sign.
+    block = np.ascontiguousarray(np.column_stack(arrays) + 0.0)
+    if not len(block):
+        return 0, b""
+    text = orjson.dumps(block, option=orjson.OPT_SERIALIZE_NUMPY)
+    return len(block), text[2:-2].replace(b"],[", b"\n") + b"\n"
+
+
 def _npz_chunks(fh: BinaryIO, names: list[str], chunks: Iterator[list[np.ndarray]],
                 units: Sequence[str] | None) -> int:
     import tempfile
@@ -325,4 +416,4 @@ def read_table(path: str | os.PathLike) -> dict[str, np.ndarray]:
 
 
 __all__ = ["FORMATS", "TABLE_CHUNK", "TableError", "check_format", "read_table", "table_bytes", "write_chunks",
-           "write_table"]
+           "write_rows", "write_table"]

@@ -13,7 +13,6 @@ none of them (memory independent of N) and writes its table chunk by chunk, comp
 
 from __future__ import annotations
 
-import importlib.util
 import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
@@ -25,7 +24,7 @@ from serialdyn.dynamics import JointForces, virtual_powers
 from serialdyn.figures.formats import DEFAULT_FORMATS
 from serialdyn.io.motion_csv import force_header, joint_header
 from serialdyn.io.output import write_folder
-from serialdyn.io.tables import check_format, table_bytes, write_chunks
+from serialdyn.io.tables import check_format, table_bytes, write_rows
 from serialdyn.jacobians import SINGULAR_RTOL, Singularities, point_jacobian_0
 from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.model import Robot, joint_units
@@ -41,6 +40,7 @@ from serialdyn.streaming import (
     SingularRuns,
     linspace_chunk,
     ordered_map,
+    reuse_freed_memory,
     small_ratio,
 )
 
@@ -60,8 +60,10 @@ CURVE_COLUMNS = 4096
 METHODS = ("auto", "generated", "virtual-powers")
 """How the forces are computed: ``generated`` is the closed form of t compiled by numba
 (:func:`serialdyn.robots.ttr.symbolic.ttr_time_kernel`), ``virtual-powers`` the recursion (eq.
-20-21); ``auto`` takes ``generated`` for a case longer than :data:`WHOLE_SAMPLES` where numba is
-installed, else ``virtual-powers``."""
+20-21). ``auto`` takes ``virtual-powers``: in the case the forces are a tenth of the work per
+sample (beside the motion, the tip's kinematics, the Jacobian and the table), and the numba
+kernel's own thread pool competes with the chunks' threads and cannot run in the forked CSV
+writers; measured on 1e6 samples, the recursion takes less CPU time."""
 
 
 @dataclass(frozen=True)
@@ -193,13 +195,17 @@ class TTRCase:
         """The columns of :meth:`table`, ``chunk`` rows at a time: a list of 26 arrays (k,) per
         chunk. A case that keeps no arrays computes each chunk again (the same values as when
         it was summed up: every stage is element-wise in the samples), on ``threads`` threads."""
+        rows, starts = self._rows(chunk)
+        yield from ordered_map(rows, starts, threads)
+
+    def _rows(self, chunk: int) -> tuple[Callable[[int], list[np.ndarray]], range]:
+        """The table's rows from sample ``a`` on, ``rows(a)``, and the chunks' first samples."""
         if chunk < 1:
             raise ValueError(f"chunk must be a positive number of samples, got {chunk}")
+        starts = range(0, self.samples, chunk)
         if self.kept:
             table = self.table()
-            for a in range(0, self.samples, chunk):
-                yield list(table[a:a + chunk].T)
-            return
+            return (lambda a: list(table[a:a + chunk].T)), starts
         forces = _forces_function(self.params, self.weaving, self.robot, self.method)
 
         def rows(a: int) -> list[np.ndarray]:
@@ -211,18 +217,18 @@ class TTRCase:
             return [t, *m.q.T, *m.dq.T, *m.ddq.T, *tip.position_0.T, *Q.T, *(Q * m.dq).T, *tip.velocity_0.T,
                     *tip.acceleration_0.T, det]
 
-        yield from ordered_map(rows, range(0, self.samples, chunk), threads)
+        return rows, starts
 
     def write_table(self, fh, table_format: str = "csv") -> int:
         """Write the table (:meth:`columns`, :meth:`table_chunks`) into the open binary file ``fh``
-        chunk by chunk (:func:`serialdyn.io.tables.write_chunks`); returns the rows written."""
+        chunk by chunk, a CSV computed and formatted on all CPUs (:func:`serialdyn.io.tables.write_rows`);
+        returns the rows written."""
+        rows, starts = self._rows(CASE_CHUNK)
+        # A numba kernel's threads would not survive the fork of the CSV workers.
+        processes = 1 if self.method == "generated" else None
         with bar(self.samples, f"writing ttr.{table_format}") as progress:
-            def chunks() -> Iterator[list[np.ndarray]]:
-                for columns in self.table_chunks():
-                    yield columns
-                    progress.update(len(columns[0]))
-
-            return write_chunks(fh, self.columns(), chunks(), check_format(table_format))
+            return write_rows(fh, self.columns(), rows, starts, check_format(table_format), processes=processes,
+                              done=progress.update)
 
     def window_forces(self, lo: float, hi: float) -> JointForces:
         """The forces at the samples in ``[lo, hi]`` s and one more on each side, reduced as
@@ -369,12 +375,12 @@ def _forces_function(params: TTRParameters, weaving: bool, robot: Robot, method:
     return lambda m: virtual_powers(robot, m, threads=1).Q
 
 
-def _method(method: str, samples: int) -> str:
+def _method(method: str) -> str:
     if method not in METHODS:
         raise ValueError(f"method {method!r}: expected one of {', '.join(METHODS)}")
     if method != "auto":
         return method
-    return "generated" if samples > WHOLE_SAMPLES and importlib.util.find_spec("numba") else "virtual-powers"
+    return "virtual-powers"
 
 
 def _ends(duration: float, samples: int, a: int, b: int) -> tuple[float, float]:
@@ -482,8 +488,10 @@ def paper_case(params: TTRParameters | None = None, span: Span | str = Span.QUAR
     n = int(n)
     if chunk < 1:
         raise ValueError(f"chunk must be a positive number of samples, got {chunk}")
-    key = _method(method, n)
+    key = _method(method)
     keep = n <= WHOLE_SAMPLES if keep is None else keep
+    if not keep:
+        reuse_freed_memory()
     robot = ttr_robot(params)
     duration = params.T * span.fraction if n > 1 else 0.0
     forces = _forces_function(params, weaving, robot, key)
