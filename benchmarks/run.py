@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from benchmarks import control, report, single_state, suite
+from benchmarks import control, long_runs, report, single_state, suite
 from serialdyn.io.output import write_folder
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -66,6 +66,7 @@ def main(argv: list[str] | None = None) -> int:
     result = suite.run(config, progress)
     result["single_state"] = single_state.run(args.quick)
     result["control"] = control.run(args.quick)
+    result["long_runs"] = long_runs.run(args.quick)
     previous = report.previous_on_other_cpu(result, recorded_runs(args.out)) if not args.quick else None
     written = write_folder(args.out, files(result, previous))
     if not args.quick and args.out.resolve() == RESULTS:
@@ -75,12 +76,13 @@ def main(argv: list[str] | None = None) -> int:
     print(report.markdown(result))
     print(single_state.markdown(result["single_state"]))
     print(control.markdown(result["control"]))
+    print(long_runs.markdown(result["long_runs"]))
     print(f"wrote {', '.join(p.name for p in written)} to {args.out} in {time.perf_counter() - start:.0f} s")
     if args.sweep:
         from benchmarks import sweep
 
         sweep.main(["--quick"] * args.quick + ["--out", str(args.out)])
-    failed = suite.failures(result)
+    failed = suite.failures(result) + long_runs.failures(result["long_runs"])
     for t in failed:
         print(f"target not met: {t['target']}", file=sys.stderr)
     return 1 if failed else 0

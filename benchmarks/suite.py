@@ -91,6 +91,7 @@ TARGETS = {
     "growth_r2": 0.98,
     "rel_diff": 1e-10,
     "compiled_vs_pin2": 2.0,
+    "readme_snippet_ns": 120.0,  # issue 13: the README's long-motion code as written, from t
 }
 """The figures of issues 5 and 13, at the full sizes (N = 1e7 for TTR, 1e6 for UR5 and Panda, two
 cores). Linear growth of a cost is read as a straight-line fit with R^2 >= ``growth_r2``."""
@@ -573,6 +574,8 @@ def targets(result: dict, config: Config) -> list[dict]:
     n_ttr, n_ur5 = sci(config.ttr_samples), sci(config.ur5_samples)
     check(f"TTR from t, recursion, N = {n_ttr}", ns("ttr", RECURSION, "t"), TARGETS["ttr_recursion_ns"],
           "below", "ns/sample")
+    check(f"TTR from t, the README snippet as written, N = {n_ttr}", ns("ttr", "README snippet", "t"),
+          TARGETS["readme_snippet_ns"], "below", "ns/sample")
     check(f"UR5, recursion, N = {n_ur5}", ns("ur5", RECURSION), TARGETS["ur5_recursion_ns"], "below", "ns/sample")
     check(f"TTR from t, generated kernel, N = {n_ttr}", ns("ttr", GENERATED, "t"),
           TARGETS["ttr_generated_ns"], "below", "ns/sample")
