@@ -48,6 +48,17 @@ WITH_EXAMPLES = (
     "serialdyn.io.tables",
     "serialdyn.robots",
     "serialdyn.robots.ttr",
+    "serialdyn.weld.process",
+    "serialdyn.studies",
+    "serialdyn.studies.study",
+    "serialdyn.studies.variant",
+    "serialdyn.studies.run",
+    "serialdyn.studies.result",
+    "serialdyn.figures.core",
+    "serialdyn.figures.check",
+    "serialdyn.figures.ttr",
+    "serialdyn.figures.weld",
+    "serialdyn.report.scene",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.
