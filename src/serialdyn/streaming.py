@@ -135,7 +135,13 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
 def ordered_map(fn: Callable[[int], R], starts: Sequence[int], threads: int | None = None) -> Iterator[R]:
     """``fn(start)`` for every chunk, on up to ``threads`` threads (default: the CPUs), the results
     yielded in order with at most two per thread computed ahead: for chunks consumed in order
-    (sums, a table written row after row) whose work NumPy runs without the GIL."""
+    (sums, a table written row after row) whose work NumPy runs without the GIL.
+
+    Examples
+    --------
+    >>> list(ordered_map(lambda start: start * start, [0, 10, 20, 30], threads=2))
+    [0, 100, 400, 900]
+    """
     workers = min(cpu_count() if threads is None else threads, len(starts))
     if workers <= 1:
         for start in starts:
@@ -149,6 +155,32 @@ def ordered_map(fn: Callable[[int], R], starts: Sequence[int], threads: int | No
                 yield pending.popleft().result()
         while pending:
             yield pending.popleft().result()
+
+
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+_reusing = False
+
+
+def reuse_freed_memory() -> None:
+    """Let this process (and the processes it forks) keep the memory that one chunk frees for the
+    next, instead of giving it back to the system and faulting it in again: with glibc's defaults,
+    the page faults of a long run in chunks took as much system time as the run's own work.
+    Nothing where the C library is not glibc."""
+    global _reusing
+    if _reusing:
+        return
+    _reusing = True
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return
+    mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
+    mallopt(_M_TRIM_THRESHOLD, 512 << 20)
+    mallopt(_M_MMAP_THRESHOLD, 64 << 20)
 
 # -- summaries accumulated chunk by chunk ----------------------------------------------------------
 
@@ -309,6 +341,16 @@ class SingularInstants:
         samples, s.
     rtol : float
         The threshold of ``sigma_min / sigma_max``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> runs = SingularRuns(1e-9)
+    >>> runs.add(t, np.abs(t - 0.5))  # rank lost at t = 0.5 s
+    >>> found = runs.result()
+    >>> found.intervals, found.instants
+    ([(0.5, 0.5, 1)], array([0.5]))
     """
 
     intervals: list[tuple[float, float, int]]
@@ -405,4 +447,4 @@ def small_ratio(jacobian: np.ndarray, floor: float) -> np.ndarray:
     return ratio
 
 __all__ = ["STREAM_CHUNK", "SUM_BLOCK", "BlockSum", "EnvelopeSamples", "SingularInstants", "SingularRuns",
-           "linspace_chunk", "ordered_map", "small_ratio", "stream_inverse_dynamics"]
+           "linspace_chunk", "ordered_map", "reuse_freed_memory", "small_ratio", "stream_inverse_dynamics"]
