@@ -39,6 +39,7 @@ WITH_EXAMPLES = (
     "serialdyn.ik",
     "serialdyn.symbolic",
     "serialdyn.codegen",
+    "serialdyn.control",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

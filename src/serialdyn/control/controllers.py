@@ -40,6 +40,15 @@ second-order response in front."""
 
 
 class ControllerKind(StrEnum):
+    """The joint controllers (see the module's description for their laws and gains).
+
+    Examples
+    --------
+    >>> from serialdyn.control import ControllerKind
+    >>> [k.value for k in ControllerKind], ControllerKind("pid").code
+    (['computed-torque', 'pd-gravity', 'pid'], 2)
+    """
+
     COMPUTED_TORQUE = "computed-torque"
     PD_GRAVITY = "pd-gravity"
     PID = "pid"
@@ -62,6 +71,17 @@ class Controller:
         Designed natural frequency of the joint-error response, rad/s.
     zeta : float
         Designed damping ratio.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.control import Controller
+    >>> ct = Controller("computed-torque", rate=1000.0, wn=60.0, zeta=1.0)
+    >>> [g.tolist() for g in ct.gains(np.array([7.5, 4.0, 0.01125]))]  # K_p 1/s^2, K_d 1/s, K_i
+    [[3600.0, 3600.0, 3600.0], [120.0, 120.0, 120.0], [0.0, 0.0, 0.0]]
+    >>> kp, kd, ki = Controller("pid", wn=60.0).gains(np.array([4.0]))  # a 4 kg slide: N/m, N s/m, N/(m s)
+    >>> float(kp[0]), float(kd[0]), float(ki[0])
+    (21600.0, 540.0, 216000.0)
     """
 
     kind: ControllerKind = ControllerKind.COMPUTED_TORQUE
@@ -102,7 +122,14 @@ class Controller:
 @dataclass(frozen=True)
 class SeamCorrection:
     """The seam-correction loop: ``time_constant`` tau_c (s; 0 switches the loop off) and
-    ``rate_limit`` (m/s) on the correction's rate."""
+    ``rate_limit`` (m/s) on the correction's rate.
+
+    Examples
+    --------
+    >>> from serialdyn.control import SeamCorrection
+    >>> SeamCorrection().on, SeamCorrection(time_constant=0.0).on  # 0 s switches the loop off
+    (True, False)
+    """
 
     time_constant: float = 0.1
     rate_limit: float = 0.05

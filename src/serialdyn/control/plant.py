@@ -55,6 +55,14 @@ class Mismatch:
     mass, inertia, com : float
         Every body's mass, inertia about its centre of mass and centre-of-mass position (in its
         frame) are multiplied by ``1 + fraction``.
+
+    Examples
+    --------
+    >>> from serialdyn.control import Mismatch, true_robot
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> heavy = true_robot(ttr_robot(), Mismatch(mass=0.1))  # 10 % heavier than the model
+    >>> [round(b.mass, 6) for b in heavy.bodies]
+    [3.85, 2.75, 1.65]
     """
 
     mass: float = 0.0
@@ -71,7 +79,18 @@ class Mismatch:
 @dataclass(frozen=True)
 class Payload:
     """A point mass carried at the tool (torch, wire feeder): ``mass`` kg at ``position`` (m) in the
-    frame of body ``body`` (0-based)."""
+    frame of body ``body`` (0-based).
+
+    Examples
+    --------
+    >>> from serialdyn.control import Payload, true_robot
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot = ttr_robot()
+    >>> torch = Payload(0.5, body=2, position=robot.point("G").position)  # 0.5 kg at the electrode tip
+    >>> arm = true_robot(robot, payload=torch).bodies[2]
+    >>> arm.mass, arm.com.round(6).tolist()  # kg, m: the centre of mass moves towards G
+    (2.0, [0.0, -0.09375, 0.0])
+    """
 
     mass: float = 0.0
     body: int = -1
@@ -81,7 +100,17 @@ class Payload:
 @dataclass(frozen=True)
 class Actuators:
     """Joint actuators: force or torque limit (N or N m, ``inf``: none) and first-order time
-    constant (s, 0: ideal), shapes (n,). ``assumption`` says where the values come from."""
+    constant (s, 0: ideal), shapes (n,). ``assumption`` says where the values come from.
+
+    Examples
+    --------
+    >>> from serialdyn.control import Actuators
+    >>> ideal = Actuators.ideal(3)
+    >>> ideal.limit.tolist(), ideal.time_constant.tolist(), ideal.assumption
+    ([inf, inf, inf], [0.0, 0.0, 0.0], 'ideal: no limit, no lag')
+    >>> Actuators([80.0, 200.0, 0.5], 0.001).checked(3).time_constant.tolist()  # one number for every joint
+    [0.001, 0.001, 0.001]
+    """
 
     limit: np.ndarray
     time_constant: np.ndarray
@@ -100,7 +129,15 @@ class Actuators:
 
 @dataclass(frozen=True)
 class Friction:
-    """Viscous (N s/m or N m s/rad) and Coulomb (N or N m) joint friction, shapes (n,)."""
+    """Viscous (N s/m or N m s/rad) and Coulomb (N or N m) joint friction, shapes (n,).
+
+    Examples
+    --------
+    >>> from serialdyn.control import Friction
+    >>> friction = Friction(viscous=[2.0, 2.0, 0.01], coulomb=0.5).checked(3)
+    >>> friction.coulomb.tolist(), friction.any, Friction.none(3).any
+    ([0.5, 0.5, 0.5], True, False)
+    """
 
     viscous: np.ndarray
     coulomb: np.ndarray
@@ -121,7 +158,16 @@ class Friction:
 def true_robot(model: Robot, mismatch: Mismatch = Mismatch(), payload: Payload = Payload()) -> Robot:
     """The robot the plant integrates: ``model`` with its inertial parameters scaled by
     ``1 + mismatch`` and the payload added to its body as a point mass (parallel axes). The
-    geometry (joints, placements, points) is the model's."""
+    geometry (joints, placements, points) is the model's.
+
+    Examples
+    --------
+    >>> from serialdyn.control import Mismatch, true_robot
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> arm = true_robot(ttr_robot(), Mismatch(inertia=0.2, com=0.1)).bodies[2]
+    >>> arm.com.round(6).tolist(), round(float(arm.inertia_com[0, 0]), 6)  # m, kg m^2
+    ([0.0, -0.0825, 0.0], 0.003375)
+    """
     bodies = []
     for k, b in enumerate(model.bodies):
         m = b.mass * (1.0 + mismatch.mass)

@@ -26,12 +26,32 @@ from serialdyn.io.errors import DescriptionError
 
 
 class DeviationKind(StrEnum):
+    """How a real seam departs from the programmed one: at once, linearly, or back and forth
+    (:class:`Deviation`).
+
+    Examples
+    --------
+    >>> from serialdyn.control import DeviationKind
+    >>> [k.value for k in DeviationKind]
+    ['step', 'ramp', 'sine']
+    """
+
     STEP = "step"
     RAMP = "ramp"
     SINE = "sine"
 
 
 class Direction(StrEnum):
+    """Along which axis a seam deviation runs: the seam's normal (tangent x tool axis, sideways in the
+    work plane) or its binormal (along the tool axis).
+
+    Examples
+    --------
+    >>> from serialdyn.control import Direction
+    >>> Direction("binormal") is Direction.BINORMAL
+    True
+    """
+
     NORMAL = "normal"
     BINORMAL = "binormal"
 
@@ -46,6 +66,16 @@ class Deviation:
 
     ``direction`` is the seam's normal (sideways, in the work plane: tangent x tool axis) or its
     binormal (along the tool axis, orthogonal to the tangent).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.control import Deviation
+    >>> ramp = Deviation("ramp", amplitude=0.002, start=1.0, duration=2.0)
+    >>> print(ramp.value(np.array([0.0, 1.0, 2.0, 4.0]), duration=8.0) * 1e3)  # mm
+    [0. 0. 1. 2.]
+    >>> Deviation().describe(8.0)
+    'the seam steps by 2 mm along its normal from t = 4 s'
     """
 
     kind: DeviationKind = DeviationKind.STEP
@@ -86,7 +116,15 @@ class Deviation:
 @dataclass(frozen=True)
 class ToolForce:
     """A force at the tool from ``start`` (s): ``force`` (3,) N in T0, plus ``along_seam`` N along the
-    seam's tangent (negative: a drag against the travel, as wire feed or a cable)."""
+    seam's tangent (negative: a drag against the travel, as wire feed or a cable).
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT, ToolForce
+    >>> drag = ToolForce(along_seam=-2.0, start=1.0)  # 2 N against the travel from t = 1 s
+    >>> DEFAULT.replace(tool_force=drag).tool_force.along_seam
+    -2.0
+    """
 
     force: np.ndarray = field(default_factory=lambda: np.zeros(3))
     along_seam: float = 0.0
@@ -94,7 +132,14 @@ class ToolForce:
 
 
 class Integrator(StrEnum):
-    """The plant's integrator: fixed-step Runge-Kutta (compiled), or SciPy's ``solve_ivp`` methods."""
+    """The plant's integrator: fixed-step Runge-Kutta (compiled), or SciPy's ``solve_ivp`` methods.
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT, Integrator
+    >>> Integrator("DOP853"), DEFAULT.replace(integrator="Radau").integrator.value
+    (<Integrator.DOP853: 'DOP853'>, 'Radau')
+    """
 
     RK4 = "rk4"
     RK45 = "RK45"
@@ -135,6 +180,15 @@ class Scenario:
     seed : int
         Of all the sensors' noise.
     title : str
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT, Controller, Mismatch
+    >>> DEFAULT.controller.kind.value, DEFAULT.controller.rate, DEFAULT.mismatch.mass
+    ('computed-torque', 1000.0, 0.1)
+    >>> pid = DEFAULT.replace(controller=Controller("pid", rate=500.0), mismatch=Mismatch())
+    >>> pid.controller.kind.value, pid.mismatch.mass, pid.deviations == DEFAULT.deviations
+    ('pid', 0.0, True)
     """
 
     controller: Controller = field(default_factory=Controller)
@@ -296,7 +350,24 @@ def parse_scenario(source: Document, base: Scenario = DEFAULT) -> Scenario:
 
 def load_scenario(path: str | Path, base: Scenario = DEFAULT) -> Scenario:
     """A scenario from a TOML file (``docs/control.md``); raises :class:`DescriptionError` naming the
-    file, the line and the key of anything wrong."""
+    file, the line and the key of anything wrong.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from serialdyn.control import load_scenario
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> path = Path(folder.name) / "pid.toml"
+    >>> text = '[controller]\\ntype = "pid"\\nwn = 40.0\\n\\n[[deviation]]\\nkind = "sine"\\namplitude = 0.001\\n'
+    >>> _ = path.write_text(text)
+    >>> scenario = load_scenario(path)
+    >>> scenario.controller.kind.value, scenario.controller.wn, scenario.deviations[0].kind.value
+    ('pid', 40.0, 'sine')
+    >>> scenario.mismatch.mass  # absent keys keep the default's
+    0.1
+    >>> folder.cleanup()
+    """
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")

@@ -23,7 +23,15 @@ import numpy as np
 class Encoders:
     """Joint encoders: ``resolution`` (m or rad, 0: exact), position ``noise`` and velocity
     ``velocity_noise`` (standard deviations, m or rad and m/s or rad/s); each one number for every
-    joint or one per joint."""
+    joint or one per joint.
+
+    Examples
+    --------
+    >>> from serialdyn.control import Encoders
+    >>> resolution, noise, velocity_noise = Encoders(resolution=1e-6, noise=(0.0, 0.0, 1e-5)).arrays(3)
+    >>> resolution.tolist(), noise.tolist()  # m or rad, per joint
+    ([1e-06, 1e-06, 1e-06], [0.0, 0.0, 1e-05])
+    """
 
     resolution: float | tuple[float, ...] = 0.0
     noise: float | tuple[float, ...] = 0.0
@@ -44,7 +52,14 @@ class Encoders:
 @dataclass(frozen=True)
 class SeamSensor:
     """Seam sensor: ``rate`` (Hz), ``latency`` (s), ``noise`` (m, standard deviation on each of
-    the two offsets), ``filter`` (s, time constant of the low-pass on its readings)."""
+    the two offsets), ``filter`` (s, time constant of the low-pass on its readings).
+
+    Examples
+    --------
+    >>> from serialdyn.control import SeamSensor
+    >>> SeamSensor(rate=200.0, latency=0.01).ticks(1000.0)  # every 5 ticks, 10 ticks late at 1 kHz
+    (5, 10)
+    """
 
     rate: float = 200.0
     latency: float = 0.01

@@ -34,12 +34,30 @@ inverted by the seam correction (a direction the joints cannot move the point al
 
 
 class TrackError(ValueError):
-    """A closed-loop run that cannot be built or that failed; the message says what and when."""
+    """A closed-loop run that cannot be built or that failed; the message says what and when.
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT, TrackError, track
+    >>> try:
+    ...     track("ttr", "paper", DEFAULT, point="X")
+    ... except TrackError as exc:
+    ...     print(exc)
+    robot 'ttr' has no point 'X'; expected one of C, G, O1..O3
+    """
 
 
 def default_actuators(robot: Robot) -> Actuators:
     """The actuators assumed for ``robot``: its home module's ``actuators()`` when it has one
-    (``serialdyn.robots.<name>.actuators``), else its bodies' ``effort_max`` with no lag."""
+    (``serialdyn.robots.<name>.actuators``), else its bodies' ``effort_max`` with no lag.
+
+    Examples
+    --------
+    >>> from serialdyn.control import default_actuators
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> default_actuators(ttr_robot()).limit.tolist()  # N, N, N m: serialdyn.robots.ttr.actuators
+    [80.0, 200.0, 0.5]
+    """
     try:
         module = importlib.import_module(f"serialdyn.robots.{robot.name}.actuators")
     except ImportError:
@@ -96,6 +114,18 @@ class TrackResult:
         The plant's actuators (limits, time constants).
     elapsed, cpu_time : float
         Wall-clock and CPU seconds of the loop.
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT, Controller, SeamSensor, track
+    >>> at_100_hz = DEFAULT.replace(controller=Controller(rate=100.0), seam_sensor=SeamSensor(100.0))
+    >>> result = track("ttr", "paper", at_100_hz)
+    >>> result.t.shape, result.q.shape, result.deviation.shape
+    ((801,), (801, 3), (801, 2))
+    >>> round(result.peak_deviation * 1e3, 2), round(result.rms_deviation * 1e3, 3)  # mm
+    (2.01, 0.181)
+    >>> round(result.settling_time(), 2), round(result.designed_settling_time, 3)  # s
+    (0.25, 0.21)
     """
 
     robot: Robot
@@ -299,7 +329,17 @@ class Prepared:
 
 
 def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str | None = None) -> Prepared:
-    """Everything before the first tick: the programmed weld, the real seam, noise, gains, plant."""
+    """Everything before the first tick: the programmed weld, the real seam, noise, gains, plant.
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT, Controller, SeamSensor, prepare
+    >>> at_100_hz = DEFAULT.replace(controller=Controller(rate=100.0), seam_sensor=SeamSensor(100.0))
+    >>> prepared = prepare("ttr", "paper", at_100_hz)
+    >>> shift = prepared.seam_real[-1] - prepared.seam_programmed[-1]  # the default's 2 mm step, m
+    >>> prepared.ticks, prepared.point, [round(float(x), 6) + 0.0 for x in shift]
+    (801, 'O3', [-0.002, 0.0, 0.0])
+    """
     from serialdyn.ik import IKError
     from serialdyn.model import PointError
     from serialdyn.weld import WeldError
@@ -413,7 +453,16 @@ def _result(p: Prepared, rec: Records, done: int, elapsed: float, cpu_time: floa
 
 def simulate(p: Prepared, plant: str = "serialdyn") -> TrackResult:
     """Run a prepared loop with serialdyn's plant or with ``plant="mujoco"`` (ideal actuators, no
-    friction and no tool force: MuJoCo then integrates the true robot's rigid-body dynamics alone)."""
+    friction and no tool force: MuJoCo then integrates the true robot's rigid-body dynamics alone).
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT, Controller, SeamSensor, prepare, simulate
+    >>> at_100_hz = DEFAULT.replace(controller=Controller(rate=100.0), seam_sensor=SeamSensor(100.0))
+    >>> result = simulate(prepare("ttr", "paper", at_100_hz))  # serialdyn's plant; plant="mujoco" for MuJoCo's
+    >>> round(result.settling_time(), 2), result.limits
+    (0.25, ())
+    """
     import time
 
     sc = p.scenario
