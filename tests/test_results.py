@@ -15,6 +15,7 @@ from serialdyn import cli
 from serialdyn.checks import CHECK_RTOL, CheckReport, check
 from serialdyn.closed_form import SymbolicResult, symbolic
 from serialdyn.dynamics import JointForces, inverse_dynamics
+from serialdyn.figures.check import overlapping_texts
 from serialdyn.io.motion_csv import read_motion_csv
 from serialdyn.io.output import MARKER
 from serialdyn.model import PointError
@@ -189,6 +190,38 @@ def test_opcount_report(tmp_path):
     assert "| generated kernel (CSE) |" in report._repr_markdown_()
     report.write(tmp_path / "o")
     assert (tmp_path / "o" / "opcount.txt").read_text() == report.text()
+
+
+def test_opcount_report_plot_draws_each_count():
+    for robot in (ttr_robot(), random_chain(np.random.default_rng(2), 2)):
+        report = opcount(robot)
+        fig = report.plot()["operations"]
+        assert isinstance(fig, Figure) and overlapping_texts(fig) == []
+        bars = {c.get_label(): [int(b.get_width()) for b in c] for c in fig.axes[0].containers}
+        kinds = ("additions", "multiplications", "divisions", "negations", "trig")
+        assert bars["raw recursion"] == [getattr(report.recursion, k) for k in kinds]
+        assert bars["generated kernel (CSE)"] == [getattr(report.generated, k) for k in kinds]
+        # The published table has multiplications and additions only: two bars, add then mul.
+        mul, add = report.published
+        assert bars[f"published RNE, n = {robot.n}"] == [add, mul]
+        assert robot.name in fig.get_suptitle()
+
+
+def test_symbolic_result_plot_sizes_each_force():
+    ttr = symbolic("ttr", symbols=["none"])
+    ax = ttr.plot()["sizes"].axes[0]
+    labels = [t.get_text() for t in ax.get_yticklabels()]
+    widths = dict(zip(labels, (int(b.get_width()) for b in ax.patches), strict=True))
+    assert labels == ["f10", "f21", "m32", "f10_t", "f21_t", "m32_t"]
+    # f21 = (m2 + m3) ddlambda21 with numbers: one multiplication.
+    assert widths["f21"] == 1 and widths["f10"] > widths["f21"]
+    chain = random_chain(np.random.default_rng(3), 3)
+    general = symbolic(chain)
+    fig = general.plot()["sizes"]
+    labels = [t.get_text() for t in fig.axes[0].get_yticklabels()]
+    intermediates = sum(name.startswith("x_") for name in general.equations)
+    assert intermediates > 0 and labels == [*chain.actuator_names, f"{intermediates} intermediates"]
+    assert overlapping_texts(fig) == []
 
 
 def test_results_are_frozen(line_weld):

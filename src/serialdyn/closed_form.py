@@ -61,6 +61,13 @@ class SymbolicResult:
     def _repr_markdown_(self) -> str:
         return self.markdown
 
+    def plot(self) -> dict:
+        """``{"sizes": matplotlib.figure.Figure}``: the operations of each closed form, force by force
+        (:func:`serialdyn.figures.symbolic.closed_form_figure`)."""
+        from serialdyn.figures.symbolic import closed_form_figure
+
+        return {"sizes": closed_form_figure(self)}
+
     def write(self, out_dir: str | Path) -> list[Path]:
         """Write the three documents (``symbolic.md``, ``symbolic.tex``, ``symbolic.txt``) into ``out_dir``."""
         return write_folder(Path(out_dir), {FILES[f]: self.text(f).encode() for f in FORMATS})

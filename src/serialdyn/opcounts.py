@@ -106,6 +106,13 @@ class OpCountReport:
                 f"{r.additions} add, generated {gen}, published RNE "
                 f"{self.published[0]} mul {self.published[1]} add)")
 
+    def plot(self) -> dict:
+        """``{"operations": matplotlib.figure.Figure}``: the operations per sample by kind, recursion
+        beside generated kernel and published figures (:func:`serialdyn.figures.symbolic.opcount_figure`)."""
+        from serialdyn.figures.symbolic import opcount_figure
+
+        return {"operations": opcount_figure(self)}
+
     def write(self, out_dir: str | Path) -> list[Path]:
         """Write ``opcount.txt`` and ``opcount.md`` into the folder ``out_dir``."""
         return write_folder(Path(out_dir), {"opcount.txt": self.text().encode(),
