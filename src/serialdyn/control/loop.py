@@ -23,7 +23,15 @@ from serialdyn.control.plant import Scratch, actuator_force, plant_rhs, rk4_peri
 
 @dataclass
 class Records:
-    """The arrays a run fills, one row per tick (N rows)."""
+    """The arrays a run fills, one row per tick (N rows).
+
+    Examples
+    --------
+    >>> from serialdyn.control.loop import Records
+    >>> records = Records.empty(ticks=100, n=3)
+    >>> records.q.shape, records.deviation.shape, records.saturated.dtype, bool(records.ok[0])
+    ((100, 3), (100, 2), dtype('bool'), True)
+    """
 
     q: np.ndarray
     dq: np.ndarray
@@ -170,7 +178,19 @@ def run_solve_ivp(inp: LoopInputs, ticks: int, method: str, rtol: float, atol: f
 
 
 class MujocoPlant:
-    """MuJoCo stepping the true robot: ``substeps`` RK4 steps of ``dt / substeps`` per control period."""
+    """MuJoCo stepping the true robot: ``substeps`` RK4 steps of ``dt / substeps`` per control period.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.control.loop import MujocoPlant
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> plant = MujocoPlant(ttr_robot(), dt=0.001, substeps=1)
+    >>> plant.reset(np.zeros(3), np.zeros(3))
+    >>> plant.step(np.array([7.5, 0.0, 0.0]))  # f10 = 7.5 N for 1 ms on the 7.5 kg of the three bodies
+    >>> round(float(plant.data.qvel[0]), 6)  # m/s: the arm swings back, 7.5 N on an effective 6.375 kg
+    0.001176
+    """
 
     def __init__(self, robot, dt: float, substeps: int):
         import mujoco

@@ -222,7 +222,15 @@ def plant_rhs(chain, viscous, coulomb, smoothing, tau, command, u0, s, force, fo
 
 
 class Scratch:
-    """Work arrays for :func:`plant_rhs` and :func:`rk4_period` for an n-joint chain."""
+    """Work arrays for :func:`plant_rhs` and :func:`rk4_period` for an n-joint chain.
+
+    Examples
+    --------
+    >>> from serialdyn.control.plant import Scratch
+    >>> scratch = Scratch(3)
+    >>> len(scratch.arrays), scratch.arrays[0].shape, scratch.stages.shape  # M (n, n) first; 6 RK4 stages of [q, dq]
+    (10, (3, 3), (6, 6))
+    """
 
     def __init__(self, n: int):
         self.arrays = (np.zeros((n, n)), np.zeros(n), np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 12)),
@@ -279,6 +287,16 @@ class Plant:
     friction : Friction
     force_point : BodyPoint
         Where the tool force acts (the robot's tip by default).
+
+    Examples
+    --------
+    >>> from serialdyn.control import Friction, default_actuators, true_robot
+    >>> from serialdyn.control.plant import Plant
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot = true_robot(ttr_robot())
+    >>> plant = Plant(robot, default_actuators(robot), Friction.none(3), robot.point("G"))
+    >>> plant.force_point.name, plant.actuators.limit.tolist()
+    ('G', [80.0, 200.0, 0.5])
     """
 
     robot: Robot

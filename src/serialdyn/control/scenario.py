@@ -258,7 +258,23 @@ def _build(table: Table, make, key: str | None = None):
 
 
 def parse_scenario(source: Document, base: Scenario = DEFAULT) -> Scenario:
-    """A scenario from a parsed TOML file; absent tables and keys keep ``base``'s values."""
+    """A scenario from a parsed TOML file; absent tables and keys keep ``base``'s values.
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT
+    >>> from serialdyn.control.scenario import parse_scenario
+    >>> from serialdyn.io import parse_toml
+    >>> text = '[mismatch]\\nmass = 0.2\\n\\n[seam_sensor]\\nlatency = 0.02\\n'
+    >>> scenario = parse_scenario(parse_toml(text, "drift.toml"))
+    >>> scenario.mismatch.mass, scenario.seam_sensor.latency, scenario.controller == DEFAULT.controller
+    (0.2, 0.02, True)
+    >>> try:
+    ...     parse_scenario(parse_toml('[mismatch]\\nmass = -2.0\\n', "bad.toml"))
+    ... except ValueError as exc:
+    ...     print(exc)
+    bad.toml:1: [mismatch]: mismatch mass: expected a fraction > -1, got -2.0
+    """
     data = source.data
     top = Table(source, data, (), None)
     changes: dict = {}

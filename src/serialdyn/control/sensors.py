@@ -86,7 +86,16 @@ class SeamSensor:
 
 @dataclass(frozen=True)
 class Noise:
-    """The noise of one run, drawn in advance: ``encoder`` and ``velocity`` (N, n), ``seam`` (N, 2)."""
+    """The noise of one run, drawn in advance: ``encoder`` and ``velocity`` (N, n), ``seam`` (N, 2).
+
+    Examples
+    --------
+    >>> from serialdyn.control import Encoders, SeamSensor
+    >>> from serialdyn.control.sensors import draw_noise
+    >>> noise = draw_noise(0, 1000, Encoders(noise=1e-6), SeamSensor(noise=2e-5), 3)
+    >>> noise.encoder.shape, noise.velocity.shape, noise.seam.shape
+    ((1000, 3), (1000, 3), (1000, 2))
+    """
 
     encoder: np.ndarray
     velocity: np.ndarray
@@ -94,7 +103,22 @@ class Noise:
 
 
 def draw_noise(seed: int, ticks: int, encoders: Encoders, sensor: SeamSensor, n: int) -> Noise:
-    """White Gaussian noise for ``ticks`` control ticks from ``default_rng(seed)``."""
+    """White Gaussian noise for ``ticks`` control ticks from ``default_rng(seed)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.control import Encoders, SeamSensor
+    >>> from serialdyn.control.sensors import draw_noise
+    >>> a = draw_noise(7, 4000, Encoders(noise=1e-6), SeamSensor(noise=2e-5), 2)
+    >>> b = draw_noise(7, 4000, Encoders(noise=1e-6), SeamSensor(noise=2e-5), 2)
+    >>> bool(np.array_equal(a.seam, b.seam))  # one seed, one run
+    True
+    >>> round(float(a.seam.std() / 2e-5), 1)  # the standard deviation asked
+    1.0
+    >>> float(np.abs(a.velocity).max())  # no velocity noise asked
+    0.0
+    """
     rng = np.random.default_rng(seed)
     _, pos, vel = encoders.arrays(n)
     return Noise(rng.standard_normal((ticks, n)) * pos, rng.standard_normal((ticks, n)) * vel,

@@ -70,7 +70,15 @@ def default_actuators(robot: Robot) -> Actuators:
 
 @dataclass(frozen=True)
 class JointLimitCrossing:
-    """A joint beyond its stroke: ``joint`` name, first time ``t`` (s), the value and the limit."""
+    """A joint beyond its stroke: ``joint`` name, first time ``t`` (s), the value and the limit.
+
+    Examples
+    --------
+    >>> from serialdyn.control.track import JointLimitCrossing
+    >>> crossing = JointLimitCrossing("phi32", t=4.2, value=0.52, limit=0.5)
+    >>> f"{crossing.joint} passes {crossing.limit} at t = {crossing.t} s"
+    'phi32 passes 0.5 at t = 4.2 s'
+    """
 
     joint: str
     t: float
