@@ -53,6 +53,9 @@ def _g(x: float) -> str:
 
 
 def summary_markdown(r: TrackResult) -> str:
+    """The Markdown summary of a tracked weld (``summary.md``): the robot, the weld and the scenario,
+    the deviation of the tool from the real seam (RMS, peak, settling time beside the designed one)
+    and the actuators (limit, time at the limit, peak command, work)."""
     sc = r.scenario
     c = sc.controller
     _, fu = _units(r)
@@ -129,6 +132,8 @@ def figures(r: TrackResult) -> dict:
 
 
 def files(r: TrackResult, with_figures: bool = True, formats: tuple[str, ...] = ("png", "svg")) -> dict[str, bytes]:
+    """The files of ``serialdyn track`` by name: ``track.csv`` (:func:`table`), ``summary.md``
+    (:func:`summary_markdown`) and, ``with_figures``, the figures in ``formats``."""
     cols, data = table(r)
     out = {"track.csv": csv_bytes(cols, data), "summary.md": summary_markdown(r).encode()}
     if with_figures:
