@@ -366,7 +366,8 @@ def parse_scenario(source: Document, base: Scenario = DEFAULT) -> Scenario:
 
 def load_scenario(path: str | Path, base: Scenario = DEFAULT) -> Scenario:
     """A scenario from a TOML file (``docs/control.md``); raises :class:`DescriptionError` naming the
-    file, the line and the key of anything wrong.
+    file, the line and the key of anything wrong. A bare name (``"ttr_disturbed"``) that is no file
+    is a scenario shipped with serialdyn (:func:`serialdyn.data.names`).
 
     Examples
     --------
@@ -384,7 +385,13 @@ def load_scenario(path: str | Path, base: Scenario = DEFAULT) -> Scenario:
     0.1
     >>> folder.cleanup()
     """
-    path = Path(path)
+    from serialdyn import data
+
+    found = data.find("scenarios", path)
+    if found is None:
+        raise DescriptionError(f"no such file and no scenario of that name; scenarios: "
+                               f"{', '.join(data.names('scenarios'))}", file=path)
+    path = found
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
