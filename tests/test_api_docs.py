@@ -40,6 +40,7 @@ WITH_EXAMPLES = (
     "serialdyn.symbolic",
     "serialdyn.codegen",
     "serialdyn.control",
+    "serialdyn.figures.symbolic",
     "serialdyn.tolerance",
     "serialdyn.progress",
     "serialdyn.resources",

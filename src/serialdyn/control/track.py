@@ -515,7 +515,7 @@ def track(robot: Robot | str, seam, scenario: Scenario | str | Path | None = Non
     Examples
     --------
     >>> from serialdyn.control import DEFAULT, track
-    >>> r = track("ttr", "examples/seams/paper.toml", DEFAULT)
+    >>> r = track("ttr", "paper", DEFAULT)  # the shipped seam file paper.toml
     >>> r.q.shape, r.deviation.shape
     ((8001, 3), (8001, 2))
     >>> round(r.peak_deviation * 1e3, 1), round(r.settling_time(), 2)
