@@ -59,7 +59,7 @@ CURVE_COLUMNS = 4096
 
 METHODS = ("auto", "generated", "virtual-powers")
 """How the forces are computed: ``generated`` is the closed form of t compiled by numba
-(:func:`serialdyn.robots.ttr.symbolic.ttr_time_kernel`), ``virtual-powers`` the recursion (eq.
+(:func:`serialdyn.robots.ttr.kernel.ttr_time_kernel`), ``virtual-powers`` the recursion (eq.
 20-21). ``auto`` takes ``virtual-powers``: in the case the forces are a tenth of the work per
 sample (beside the motion, the tip's kinematics, the Jacobian and the table), and the numba
 kernel's own thread pool competes with the chunks' threads and cannot run in the forked CSV
@@ -361,7 +361,7 @@ def _forces_function(params: TTRParameters, weaving: bool, robot: Robot, method:
     if method == "generated":
         key = (params, weaving)
         if key not in _KERNELS:
-            from serialdyn.robots.ttr.symbolic import ttr_time_kernel
+            from serialdyn.robots.ttr.kernel import ttr_time_kernel
 
             _KERNELS[key] = ttr_time_kernel(params, weaving)
         kernel = _KERNELS[key]
