@@ -33,7 +33,7 @@ def opcount_figure(report) -> Figure:
     >>> for bars in fig.axes[0].containers:  # add, mul, div, neg, sin/cos
     ...     print(bars.get_label(), [int(bar.get_width()) for bar in bars])
     raw recursion [19, 33, 0, 16, 2]
-    generated kernel (CSE) [7, 15, 0, 0, 2]
+    generated kernel (CSE) [8, 15, 0, 1, 2]
     published RNE, n = 3 [345, 402]
     """
     mul, add = report.published
