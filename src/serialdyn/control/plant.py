@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from serialdyn.dynamics.kernel import cholesky_solve, jit, joints, mass_and_bias, point_and_jacobian
-from serialdyn.model import Body, BodyPoint, Robot, inertia_about_origin
+from serialdyn.model import Body, Robot, inertia_about_origin
 
 COULOMB_SMOOTHING = 1e-4
 """``v_c``: joint rate (m/s or rad/s) over which the Coulomb friction force reaches 76 % of its
@@ -272,33 +272,3 @@ def rk4_period(chain, viscous, coulomb, smoothing, tau, command, force, force_bo
     for j in range(n):
         y[m + j] = ddq[j]
     return ok
-
-
-@dataclass(frozen=True)
-class Plant:
-    """The true robot and what acts on it.
-
-    Attributes
-    ----------
-    robot : Robot
-        The true robot (see :func:`true_robot`).
-    actuators : Actuators
-    friction : Friction
-    force_point : BodyPoint
-        Where the tool force acts (the robot's tip by default).
-
-    Examples
-    --------
-    >>> from serialdyn.control import Friction, default_actuators, true_robot
-    >>> from serialdyn.control.plant import Plant
-    >>> from serialdyn.robots.ttr import ttr_robot
-    >>> robot = true_robot(ttr_robot())
-    >>> plant = Plant(robot, default_actuators(robot), Friction.none(3), robot.point("G"))
-    >>> plant.force_point.name, plant.actuators.limit.tolist()
-    ('G', [80.0, 200.0, 0.5])
-    """
-
-    robot: Robot
-    actuators: Actuators
-    friction: Friction
-    force_point: BodyPoint
