@@ -718,8 +718,9 @@ def deposit_map(seam: Seam, t: np.ndarray, point: PointPath, s_guess: np.ndarray
         raise ProcessError("deposit map: expected a motion of at least 2 samples")
     _, w0 = seam_coordinates(seam, point.position, s_guess, tool_axis)
     ds_cell = seam.length / cells
-    band_guess = max(float(w0.max() - w0.min()), 1e-9 * seam.length)
-    cell = min(ds_cell, band_guess / cells_across)
+    band_guess = float(w0.max() - w0.min())
+    # A path on the seam's line (no weave) has no width to resolve: the cells along set the sub-steps.
+    cell = min(ds_cell, band_guess / cells_across) if band_guess > 1e-9 * seam.length else ds_cell
     vmax = max(float(np.linalg.norm(point.velocity, axis=1).max()), 1e-300)
     steps = np.diff(t)
     sub = np.maximum(1, np.ceil(steps * vmax * SUBSTEPS_PER_CELL / cell)).astype(int)
