@@ -56,6 +56,14 @@ class SpinChoice:
     ratio_start, ratio : float
         Smallest ``sigma_min / sigma_max`` of the task Jacobian over the samples, before and after.
     iterations : int
+
+    Examples
+    --------
+    >>> from serialdyn.motion.torch import AngleLaw
+    >>> choice = SpinChoice(AngleLaw((0.0, 0.1), (0.2, 0.9)), 2.31, 2.285, 0.0815, 0.0821, 8)
+    >>> print(choice.describe().replace(", smallest", ",\\nsmallest"))
+    spin about the torch axis chosen along the seam: mean redundancy cost 2.31 -> 2.285,
+    smallest sigma_min / sigma_max 0.0815 -> 0.0821 (8 steps)
     """
 
     law: AngleLaw
