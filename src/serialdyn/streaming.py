@@ -165,7 +165,13 @@ def reuse_freed_memory() -> None:
     """Let this process (and the processes it forks) keep the memory that one chunk frees for the
     next, instead of giving it back to the system and faulting it in again: with glibc's defaults,
     the page faults of a long run in chunks took as much system time as the run's own work.
-    Nothing where the C library is not glibc."""
+    Nothing where the C library is not glibc.
+
+    Examples
+    --------
+    >>> reuse_freed_memory()  # before a long run in chunks; a second call changes nothing
+    >>> reuse_freed_memory()
+    """
     global _reusing
     if _reusing:
         return
