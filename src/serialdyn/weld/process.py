@@ -862,14 +862,15 @@ class WeldProcess:
     >>> import numpy as np
     >>> from serialdyn.motion.seams import LineSeam
     >>> from serialdyn.motion.timelaws import TravelLaw
-    >>> from serialdyn.motion.weaving import weld_path
+    >>> from serialdyn.motion.weaving import Pattern, Weave, weld_path
     >>> seam = LineSeam([0.0, 0.0, 0.0], [0.1, 0.0, 0.0])
     >>> law = TravelLaw(seam.length, 0.01)
     >>> t = np.linspace(0.0, law.duration, 101)
-    >>> path = weld_path(seam, law, t)
-    >>> run = weld_process(seam, law, t, path.tool, path.travel.value, bead_point="TCP", cells=10)
+    >>> path = weld_path(seam, law, t, Weave(Pattern("sine"), 0.002, frequency=2.0))
+    >>> run = weld_process(seam, law, t, path.tool, path.travel.value, bead_point="TCP", cells=10,
+    ...                    cells_across=10)
     >>> run.bead_point, run.deposit.time.shape
-    ('TCP', (10, 40))
+    ('TCP', (10, 10))
     >>> lines = run.summary_markdown().splitlines()
     >>> lines[0], lines[2].startswith("- No [process] table: travel speed and time density only")
     ('## Process along the seam', True)
