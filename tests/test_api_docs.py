@@ -59,6 +59,8 @@ WITH_EXAMPLES = (
     "serialdyn.figures.ttr",
     "serialdyn.figures.weld",
     "serialdyn.report.scene",
+    "serialdyn.figures",
+    "serialdyn.report",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

@@ -132,6 +132,37 @@ def path_figure(r) -> Figure:
 
 def track_figures(r) -> dict[str, FigureJob]:
     """The figures of a tracked weld, to draw with :func:`serialdyn.figures.render`:
-    ``deviation``, ``forces``, ``path``."""
+    ``deviation``, ``forces``, ``path``.
+
+    Examples
+    --------
+    >>> from serialdyn.control import track
+    >>> from serialdyn.motion.seamfile import parse_weld
+    >>> seam = parse_weld('''
+    ... [seam]
+    ... type = "line"
+    ... start = [0.0, 0.1, 1.0]
+    ... end = [0.02, 0.1, 1.0]
+    ... [time]
+    ... law = "travel"
+    ... speed = 0.04
+    ... ramp_time = 0.1
+    ... [weave]
+    ... pattern = "sine"
+    ... amplitude = 0.002
+    ... frequency = 2.0
+    ... ''', "short.toml")
+    >>> result = track("ttr", seam)  # the default scenario: a 2 mm seam shift at mid-weld
+    >>> result
+    TrackResult(ttr, 601 ticks at 1000 Hz, computed-torque: rms 0.671 mm, peak 2.01 mm, settles in 0.203 s)
+    >>> from serialdyn.figures import render
+    >>> jobs = track_figures(result)
+    >>> list(jobs)
+    ['deviation', 'forces', 'path']
+    >>> jobs["deviation"]().get_suptitle().splitlines()[0]
+    'Tool offset from the real seam'
+    >>> sorted(render({"deviation": jobs["deviation"]}, ["svg"]))
+    ['deviation.svg']
+    """
     return {"deviation": partial(deviation_figure, r), "forces": partial(forces_figure, r),
             "path": partial(path_figure, r)}

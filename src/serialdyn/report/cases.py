@@ -163,7 +163,35 @@ def track_scene(result) -> Scene:
     """A weld tracked in closed loop (a :class:`serialdyn.control.TrackResult`): the true robot's
     poses along the run (its true joint values), the programmed and the real seam, the path the
     tracked point actually took, the seam's deviations and the joint-limit crossings marked; plots
-    and readouts from ``track.csv``."""
+    and readouts from ``track.csv``.
+
+    Examples
+    --------
+    >>> from serialdyn.control import track
+    >>> from serialdyn.motion.seamfile import parse_weld
+    >>> seam = parse_weld('''
+    ... [seam]
+    ... type = "line"
+    ... start = [0.0, 0.1, 1.0]
+    ... end = [0.02, 0.1, 1.0]
+    ... [time]
+    ... law = "travel"
+    ... speed = 0.04
+    ... ramp_time = 0.1
+    ... [weave]
+    ... pattern = "sine"
+    ... amplitude = 0.002
+    ... frequency = 2.0
+    ... ''', "short.toml")
+    >>> result = track("ttr", seam)  # the default scenario: a 2 mm seam shift at mid-weld
+    >>> result
+    TrackResult(ttr, 601 ticks at 1000 Hz, computed-torque: rms 0.671 mm, peak 2.01 mm, settles in 0.203 s)
+    >>> scene = track_scene(result)
+    >>> scene.title, scene.path_label, [curve.label for curve in scene.curves]
+    ('Seam tracking: short.toml', 'tracked point O3', ['real seam'])
+    >>> [event.kind for event in scene.events], {plot.csv for plot in scene.plots}
+    (['shift'], {'track.csv'})
+    """
     from serialdyn.figures.track import case_text
 
     r = result
