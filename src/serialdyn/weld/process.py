@@ -718,8 +718,9 @@ def deposit_map(seam: Seam, t: np.ndarray, point: PointPath, s_guess: np.ndarray
         raise ProcessError("deposit map: expected a motion of at least 2 samples")
     _, w0 = seam_coordinates(seam, point.position, s_guess, tool_axis)
     ds_cell = seam.length / cells
-    band_guess = max(float(w0.max() - w0.min()), 1e-9 * seam.length)
-    cell = min(ds_cell, band_guess / cells_across)
+    band_guess = float(w0.max() - w0.min())
+    # A path on the seam's line (no weave) has no width to resolve: the cells along set the sub-steps.
+    cell = min(ds_cell, band_guess / cells_across) if band_guess > 1e-9 * seam.length else ds_cell
     vmax = max(float(np.linalg.norm(point.velocity, axis=1).max()), 1e-300)
     steps = np.diff(t)
     sub = np.maximum(1, np.ceil(steps * vmax * SUBSTEPS_PER_CELL / cell)).astype(int)
@@ -862,14 +863,15 @@ class WeldProcess:
     >>> import numpy as np
     >>> from serialdyn.motion.seams import LineSeam
     >>> from serialdyn.motion.timelaws import TravelLaw
-    >>> from serialdyn.motion.weaving import weld_path
+    >>> from serialdyn.motion.weaving import Pattern, Weave, weld_path
     >>> seam = LineSeam([0.0, 0.0, 0.0], [0.1, 0.0, 0.0])
     >>> law = TravelLaw(seam.length, 0.01)
     >>> t = np.linspace(0.0, law.duration, 101)
-    >>> path = weld_path(seam, law, t)
-    >>> run = weld_process(seam, law, t, path.tool, path.travel.value, bead_point="TCP", cells=10)
+    >>> path = weld_path(seam, law, t, Weave(Pattern("sine"), 0.002, frequency=2.0))
+    >>> run = weld_process(seam, law, t, path.tool, path.travel.value, bead_point="TCP", cells=10,
+    ...                    cells_across=10)
     >>> run.bead_point, run.deposit.time.shape
-    ('TCP', (10, 40))
+    ('TCP', (10, 10))
     >>> lines = run.summary_markdown().splitlines()
     >>> lines[0], lines[2].startswith("- No [process] table: travel speed and time density only")
     ('## Process along the seam', True)
