@@ -52,7 +52,7 @@ class OpCountReport:
     --------
     >>> from serialdyn.robots.ttr import ttr_robot
     >>> opcount(ttr_robot())
-    OpCountReport(robot='ttr', n=3: recursion 33 mul 19 add, generated 15 mul 7 add, published RNE 402 mul 345 add)
+    OpCountReport(robot='ttr', n=3: recursion 33 mul 19 add, generated 15 mul 8 add, published RNE 402 mul 345 add)
     """
 
     robot: Robot
@@ -105,6 +105,13 @@ class OpCountReport:
         return (f"OpCountReport(robot={self.robot.name!r}, n={self.robot.n}: recursion {r.multiplications} mul "
                 f"{r.additions} add, generated {gen}, published RNE "
                 f"{self.published[0]} mul {self.published[1]} add)")
+
+    def plot(self) -> dict:
+        """``{"operations": matplotlib.figure.Figure}``: the operations per sample by kind, recursion
+        beside generated kernel and published figures (:func:`serialdyn.figures.symbolic.opcount_figure`)."""
+        from serialdyn.figures.symbolic import opcount_figure
+
+        return {"operations": opcount_figure(self)}
 
     def write(self, out_dir: str | Path) -> list[Path]:
         """Write ``opcount.txt`` and ``opcount.md`` into the folder ``out_dir``."""

@@ -32,7 +32,7 @@ from enum import StrEnum
 
 import numpy as np
 
-from serialdyn.control._kernel import inverse_dynamics_one, jit, point_and_jacobian
+from serialdyn.dynamics.kernel import inverse_dynamics_one, jit, point_and_jacobian
 
 INTEGRAL_RATIO = 4.0
 """PID: the integral pole ``wi`` is ``wn`` divided by this, slow enough to leave the PD's
@@ -40,6 +40,15 @@ second-order response in front."""
 
 
 class ControllerKind(StrEnum):
+    """The joint controllers (see the module's description for their laws and gains).
+
+    Examples
+    --------
+    >>> from serialdyn.control import ControllerKind
+    >>> [k.value for k in ControllerKind], ControllerKind("pid").code
+    (['computed-torque', 'pd-gravity', 'pid'], 2)
+    """
+
     COMPUTED_TORQUE = "computed-torque"
     PD_GRAVITY = "pd-gravity"
     PID = "pid"
@@ -62,6 +71,17 @@ class Controller:
         Designed natural frequency of the joint-error response, rad/s.
     zeta : float
         Designed damping ratio.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.control import Controller
+    >>> ct = Controller("computed-torque", rate=1000.0, wn=60.0, zeta=1.0)
+    >>> [g.tolist() for g in ct.gains(np.array([7.5, 4.0, 0.01125]))]  # K_p 1/s^2, K_d 1/s, K_i
+    [[3600.0, 3600.0, 3600.0], [120.0, 120.0, 120.0], [0.0, 0.0, 0.0]]
+    >>> kp, kd, ki = Controller("pid", wn=60.0).gains(np.array([4.0]))  # a 4 kg slide: N/m, N s/m, N/(m s)
+    >>> float(kp[0]), float(kd[0]), float(ki[0])
+    (21600.0, 540.0, 216000.0)
     """
 
     kind: ControllerKind = ControllerKind.COMPUTED_TORQUE
@@ -102,7 +122,14 @@ class Controller:
 @dataclass(frozen=True)
 class SeamCorrection:
     """The seam-correction loop: ``time_constant`` tau_c (s; 0 switches the loop off) and
-    ``rate_limit`` (m/s) on the correction's rate."""
+    ``rate_limit`` (m/s) on the correction's rate.
+
+    Examples
+    --------
+    >>> from serialdyn.control import SeamCorrection
+    >>> SeamCorrection().on, SeamCorrection(time_constant=0.0).on  # 0 s switches the loop off
+    (True, False)
+    """
 
     time_constant: float = 0.1
     rate_limit: float = 0.05
@@ -134,10 +161,9 @@ def control_tick(i, dt, kind, model, tool_body, tool_point, kp, kd, ki, limit,
     ``dq`` (n,); writes row ``i`` of the records (``deviation`` (N, 2), ``q_meas``, ``dq_meas``,
     ``q_ref``, ``dq_ref``, ``command``, ``ideal`` (N, n), ``saturated`` (N, n), ``correction`` (N, 3))
     and updates the controller ``state``; the last arguments are scratch."""
-    rev, rot, off, mass, com, inertia, gravity = model
     n = q.shape[0]
     # The tool's offset from the real seam, which the seam sensor sees.
-    point_and_jacobian(rev, rot, off, q, tool_body, tool_point, p, jac, a, r, work)
+    point_and_jacobian(model, q, tool_body, tool_point, p, jac, a, r, work)
     dn = 0.0
     db = 0.0
     for k in range(3):
@@ -177,20 +203,19 @@ def control_tick(i, dt, kind, model, tool_body, tool_point, kp, kd, ki, limit,
         q_ref[i, j] = q_prog[i, j] + s0
         dq_ref[i, j] = dq_prog[i, j] + s1
     # The ideal force: the model's inverse dynamics of the corrected reference.
-    inverse_dynamics_one(rev, rot, off, mass, com, inertia, gravity, q_ref[i], dq_ref[i], ddq_prog[i], ideal[i],
-                         a, r, work)
+    inverse_dynamics_one(model, q_ref[i], dq_ref[i], ddq_prog[i], ideal[i], a, r, work)
     qm = q_meas[i]
     dqm = dq_meas[i]
     if kind == 0:
         # M^(q_m) a + h^(q_m, dq_m) is the model's inverse dynamics at (q_m, dq_m, a): one recursion.
         for j in range(n):
             acc[j] = ddq_prog[i, j] + kd[j] * (dq_ref[i, j] - dqm[j]) + kp[j] * (q_ref[i, j] - qm[j])
-        inverse_dynamics_one(rev, rot, off, mass, com, inertia, gravity, qm, dqm, acc, command[i], a, r, work)
+        inverse_dynamics_one(model, qm, dqm, acc, command[i], a, r, work)
     else:
         if kind == 1:
             for j in range(n):
                 acc[j] = 0.0
-            inverse_dynamics_one(rev, rot, off, mass, com, inertia, gravity, qm, acc, acc, h, a, r, work)
+            inverse_dynamics_one(model, qm, acc, acc, h, a, r, work)
         for j in range(n):
             e = q_ref[i, j] - qm[j]
             u = kp[j] * e + kd[j] * (dq_ref[i, j] - dqm[j])

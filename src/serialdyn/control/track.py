@@ -17,12 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from serialdyn.control._kernel import Kernel, chain_arrays
 from serialdyn.control.controllers import Controller
 from serialdyn.control.loop import LoopInputs, MujocoPlant, Records, run_mujoco, run_rk4, run_solve_ivp
 from serialdyn.control.plant import COULOMB_SMOOTHING, Actuators, Friction, Payload, true_robot
 from serialdyn.control.scenario import DEFAULT, Direction, Integrator, Scenario
 from serialdyn.control.sensors import draw_noise
+from serialdyn.dynamics.kernel import Kernel, robot_tables
 from serialdyn.finite import NonFiniteError, Source, guard, robot_sources
 from serialdyn.model import Robot
 
@@ -35,12 +35,30 @@ inverted by the seam correction (a direction the joints cannot move the point al
 
 
 class TrackError(ValueError):
-    """A closed-loop run that cannot be built or that failed; the message says what and when."""
+    """A closed-loop run that cannot be built or that failed; the message says what and when.
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT, TrackError, track
+    >>> try:
+    ...     track("ttr", "paper", DEFAULT, point="X")
+    ... except TrackError as exc:
+    ...     print(exc)
+    robot 'ttr' has no point 'X'; expected one of C, G, O1..O3
+    """
 
 
 def default_actuators(robot: Robot) -> Actuators:
     """The actuators assumed for ``robot``: its home module's ``actuators()`` when it has one
-    (``serialdyn.robots.<name>.actuators``), else its bodies' ``effort_max`` with no lag."""
+    (``serialdyn.robots.<name>.actuators``), else its bodies' ``effort_max`` with no lag.
+
+    Examples
+    --------
+    >>> from serialdyn.control import default_actuators
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> default_actuators(ttr_robot()).limit.tolist()  # N, N, N m: serialdyn.robots.ttr.actuators
+    [80.0, 200.0, 0.5]
+    """
     try:
         module = importlib.import_module(f"serialdyn.robots.{robot.name}.actuators")
     except ImportError:
@@ -53,7 +71,15 @@ def default_actuators(robot: Robot) -> Actuators:
 
 @dataclass(frozen=True)
 class JointLimitCrossing:
-    """A joint beyond its stroke: ``joint`` name, first time ``t`` (s), the value and the limit."""
+    """A joint beyond its stroke: ``joint`` name, first time ``t`` (s), the value and the limit.
+
+    Examples
+    --------
+    >>> from serialdyn.control.track import JointLimitCrossing
+    >>> crossing = JointLimitCrossing("phi32", t=4.2, value=0.52, limit=0.5)
+    >>> f"{crossing.joint} passes {crossing.limit} at t = {crossing.t} s"
+    'phi32 passes 0.5 at t = 4.2 s'
+    """
 
     joint: str
     t: float
@@ -97,6 +123,18 @@ class TrackResult:
         The plant's actuators (limits, time constants).
     elapsed, cpu_time : float
         Wall-clock and CPU seconds of the loop.
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT, Controller, SeamSensor, track
+    >>> at_100_hz = DEFAULT.replace(controller=Controller(rate=100.0), seam_sensor=SeamSensor(100.0))
+    >>> result = track("ttr", "paper", at_100_hz)
+    >>> result.t.shape, result.q.shape, result.deviation.shape
+    ((801,), (801, 3), (801, 2))
+    >>> round(result.peak_deviation * 1e3, 2), round(result.rms_deviation * 1e3, 3)  # mm
+    (2.01, 0.181)
+    >>> round(result.settling_time(), 2), round(result.designed_settling_time, 3)  # s
+    (0.25, 0.21)
     """
 
     robot: Robot
@@ -241,17 +279,21 @@ class TrackResult:
 
         return table(self)
 
-    def files(self, figures: bool = True) -> dict[str, bytes]:
-        """Everything :meth:`write` writes, in memory: ``track.csv``, ``summary.md`` and the figures."""
+    def files(self, figures: bool = True, formats: tuple[str, ...] = ("png", "svg"),
+              html: bool = False) -> dict[str, bytes]:
+        """Everything :meth:`write` writes, in memory: ``track.csv``, ``summary.md``, the figures in
+        ``formats`` and, with ``html``, the self-contained report ``report.html`` (the robot in 3D
+        along the tracked path, the plots with a time cursor) and its ``scene.json``."""
         from serialdyn.control.report import files
 
-        return files(self, figures)
+        return files(self, figures, tuple(formats), html)
 
-    def write(self, out_dir: str | Path, figures: bool = True) -> list[Path]:
+    def write(self, out_dir: str | Path, figures: bool = True, formats: tuple[str, ...] = ("png", "svg"),
+              html: bool = False) -> list[Path]:
         """Write the files into ``out_dir`` all at once (:func:`serialdyn.io.output.write_folder`)."""
         from serialdyn.io.output import write_folder
 
-        return write_folder(Path(out_dir), self.files(figures))
+        return write_folder(Path(out_dir), self.files(figures, formats, html))
 
     def plot(self) -> dict:
         """The figures as matplotlib ``Figure`` objects: ``deviation``, ``forces``, ``path``."""
@@ -300,7 +342,17 @@ class Prepared:
 
 
 def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str | None = None) -> Prepared:
-    """Everything before the first tick: the programmed weld, the real seam, noise, gains, plant."""
+    """Everything before the first tick: the programmed weld, the real seam, noise, gains, plant.
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT, Controller, SeamSensor, prepare
+    >>> at_100_hz = DEFAULT.replace(controller=Controller(rate=100.0), seam_sensor=SeamSensor(100.0))
+    >>> prepared = prepare("ttr", "paper", at_100_hz)
+    >>> shift = prepared.seam_real[-1] - prepared.seam_programmed[-1]  # the default's 2 mm step, m
+    >>> prepared.ticks, prepared.point, [round(float(x), 6) + 0.0 for x in shift]
+    (801, 'O3', [-0.002, 0.0, 0.0])
+    """
     from serialdyn.ik import IKError
     from serialdyn.model import PointError
     from serialdyn.weld import WeldError
@@ -373,11 +425,11 @@ def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str |
     y0 = np.concatenate([q0, motion.dq[0], u0])
 
     c = np.ascontiguousarray
-    tick = (ctrl.kind.code, chain_arrays(model), int(pt.body), c(pt.position, dtype=float), kp, kd, ki,
+    tick = (ctrl.kind.code, robot_tables(model), int(pt.body), c(pt.position, dtype=float), kp, kd, ki,
             c(acts.limit, dtype=float), c(motion.q), c(motion.dq), c(motion.ddq), c(pinv), c(real), c(normal),
             c(binormal), c(res), c(noise.encoder), c(noise.velocity), c(noise.seam), int(every), int(lag),
             float(alpha), float(gain), float(sc.correction.rate_limit))
-    plant = (chain_arrays(plant_robot), c(friction.viscous, dtype=float), c(friction.coulomb, dtype=float),
+    plant = (robot_tables(plant_robot), c(friction.viscous, dtype=float), c(friction.coulomb, dtype=float),
              COULOMB_SMOOTHING, c(acts.time_constant, dtype=float))
     fp = model.tip_point
     inputs = LoopInputs(dt, tick, plant, force, int(fp.body), c(fp.position, dtype=float), y0, n)
@@ -421,7 +473,16 @@ def _result(p: Prepared, rec: Records, done: int, elapsed: float, cpu_time: floa
 
 def simulate(p: Prepared, plant: str = "serialdyn") -> TrackResult:
     """Run a prepared loop with serialdyn's plant or with ``plant="mujoco"`` (ideal actuators, no
-    friction and no tool force: MuJoCo then integrates the true robot's rigid-body dynamics alone)."""
+    friction and no tool force: MuJoCo then integrates the true robot's rigid-body dynamics alone).
+
+    Examples
+    --------
+    >>> from serialdyn.control import DEFAULT, Controller, SeamSensor, prepare, simulate
+    >>> at_100_hz = DEFAULT.replace(controller=Controller(rate=100.0), seam_sensor=SeamSensor(100.0))
+    >>> result = simulate(prepare("ttr", "paper", at_100_hz))  # serialdyn's plant; plant="mujoco" for MuJoCo's
+    >>> round(result.settling_time(), 2), result.limits
+    (0.25, ())
+    """
     import time
 
     sc = p.scenario
@@ -462,7 +523,7 @@ def track(robot: Robot | str, seam, scenario: Scenario | str | Path | None = Non
     Examples
     --------
     >>> from serialdyn.control import DEFAULT, track
-    >>> r = track("ttr", "examples/seams/paper.toml", DEFAULT)
+    >>> r = track("ttr", "paper", DEFAULT)  # the shipped seam file paper.toml
     >>> r.q.shape, r.deviation.shape
     ((8001, 3), (8001, 2))
     >>> round(r.peak_deviation * 1e3, 1), round(r.settling_time(), 2)

@@ -16,7 +16,6 @@ from serialdyn.figures.core import (
     series,
     time_axis,
     unit_label,
-    window,
 )
 from serialdyn.model import joint_units
 
@@ -30,16 +29,33 @@ def _names(case) -> tuple[tuple[str, ...], tuple[str, ...]]:
 
 
 def is_papers_case(case) -> bool:
-    """The paper's Figs. 2-4: the quarter ellipse, weaving, the paper's parameters."""
+    """The paper's Figs. 2-4: the quarter ellipse, weaving, the paper's parameters.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> from serialdyn.robots.ttr import TTRParameters
+    >>> is_papers_case(case), is_papers_case(paper_case(TTRParameters(m3=3.0), samples=201))
+    (True, False)
+    """
     return case.span.value == "quarter" and case.weaving and case.params == type(case.params)()
 
 
 def case_text(case) -> str:
-    """The case in words: span, time, weave, samples."""
-    p, t = case.params, case.motion.t
+    """The case in words: span, time, weave, samples.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> case_text(case)
+    'quarter ellipse, 0 ≤ t ≤ 8 s, weaving on (φ32* = 0.02 rad, ν = 0.5 1/s), 201 samples'
+    """
+    p = case.params
     weave = (f"weaving on (φ32* = {p.phi_star:g} rad, ν = {p.nu:g} 1/s)" if case.weaving
              else "weaving off (φ32 = 0)")
-    return f"{case.span.value} ellipse, 0 ≤ t ≤ {t[-1]:g} s, {weave}, {case.motion.samples} samples"
+    return f"{case.span.value} ellipse, 0 ≤ t ≤ {case.duration:g} s, {weave}, {case.samples} samples"
 
 
 def _weave_cycle(case) -> float | None:
@@ -48,7 +64,7 @@ def _weave_cycle(case) -> float | None:
 
 def _panel(fig: Figure, ax, case, j: int, label: bool, detail_ax=None) -> None:
     names, units = _names(case)
-    t, y = case.forces.t, case.forces.Q[:, j]
+    t, y = case.curves.t, case.curves.Q[:, j]
     series(ax, t, y, color=color(j), linewidth=1.3)
     ax.axhline(0.0, color="0.5", linewidth=0.6)
     time_axis(ax, t, label)
@@ -58,10 +74,27 @@ def _panel(fig: Figure, ax, case, j: int, label: bool, detail_ax=None) -> None:
         ax.axvspan(lo, hi, color="0.85", zorder=0)
 
 
+def detail(case) -> tuple[float, float] | None:
+    """The time window of the detail panels, s, or None when the weave cycles can be read whole.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> detail(case) is None  # 4 weave cycles in 8 s: no detail panel needed
+    True
+    >>> from serialdyn.robots.ttr import TTRParameters
+    >>> fast = paper_case(TTRParameters(nu=5.0), samples=2001)  # 40 cycles merge into a band
+    >>> lo, hi = detail(fast)
+    >>> round(hi - lo, 6)  # s: 3 cycles of 0.2 s
+    0.6
+    """
+    return detail_window(case.curves.t, _weave_cycle(case), case.curves.Q[:, -1])
+
+
 def _with_details(fig: Figure, case, rows: int, height_ratios=None):
     """Axes for ``rows`` panels over time, with a detail column when the weave merges into a band."""
-    t = case.forces.t
-    win = detail_window(t, _weave_cycle(case), case.forces.Q[:, -1])
+    win = detail(case)
     if win is None:
         axes = fig.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
         return axes, None, None
@@ -74,9 +107,8 @@ def _with_details(fig: Figure, case, rows: int, height_ratios=None):
 
 
 def _detail(ax, case, j: int, win: tuple[float, float], label: bool) -> None:
-    t = case.forces.t
-    s = window(t, *win)
-    ax.plot(t[s], case.forces.Q[s, j], color=color(j), linewidth=1.3)
+    near = case.window_forces(*win)
+    series(ax, near.t, near.Q[:, j], color=color(j), linewidth=1.3)
     ax.set_xlim(*win)
     ax.grid(True, alpha=0.3)
     ax.set_title("detail" if j == 0 or not label else "", fontsize="small")
@@ -85,8 +117,17 @@ def _detail(ax, case, j: int, win: tuple[float, float], label: bool) -> None:
 
 
 def forces_figure(case) -> Figure:
-    """f10, f21 and m32 over time, one panel each, sharing the time axis."""
-    n = case.forces.Q.shape[1]
+    """f10, f21 and m32 over time, one panel each, sharing the time axis.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> fig = forces_figure(case)
+    >>> [ax.get_ylabel() for ax in fig.axes]
+    ['f10 [N]', 'f21 [N]', 'm32 [N m]']
+    """
+    n = case.curves.Q.shape[1]
     fig = new_figure(6.4, 1.9 * n + 1.2)
     main, details, win = _with_details(fig, case, n)
     for j in range(n):
@@ -100,7 +141,16 @@ def forces_figure(case) -> Figure:
 
 
 def force_figure(case, j: int) -> Figure:
-    """One actuator's force or torque over time: the paper's Fig. 2, 3 or 4 in its own case."""
+    """One actuator's force or torque over time: the paper's Fig. 2, 3 or 4 in its own case.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> fig = force_figure(case, 2)
+    >>> fig.get_suptitle().splitlines()[0]
+    "TTR robot: torque m32 of the third actuator (the paper's Fig. 4)"
+    """
     names, _ = _names(case)
     fig = new_figure(6.4, 4.0)
     main, details, win = _with_details(fig, case, 1)
@@ -115,11 +165,23 @@ def force_figure(case, j: int) -> Figure:
 
 def ttr_figures(case) -> dict[str, FigureJob]:
     """The figures of a TTR case, to draw with :func:`serialdyn.figures.render`: ``forces`` and
-    one per actuator, named by it (``f10``, ``f21``, ``m32``)."""
+    one per actuator, named by it (``f10``, ``f21``, ``m32``).
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=201)
+    >>> from serialdyn.figures import render
+    >>> jobs = ttr_figures(case)
+    >>> list(jobs)
+    ['forces', 'f10', 'f21', 'm32']
+    >>> sorted(render({"m32": jobs["m32"]}, ["svg"]))
+    ['m32.svg']
+    """
     names, _ = _names(case)
     jobs: dict[str, FigureJob] = {"forces": partial(forces_figure, case)}
     jobs.update({name: partial(force_figure, case, j) for j, name in enumerate(names)})
     return jobs
 
 
-__all__ = ["case_text", "force_figure", "forces_figure", "is_papers_case", "ttr_figures"]
+__all__ = ["case_text", "detail", "force_figure", "forces_figure", "is_papers_case", "ttr_figures"]

@@ -1,5 +1,5 @@
-"""The scenes of the commands' results: the TTR case (``serialdyn ttr``) and a weld
-(:func:`serialdyn.weld.weld`)."""
+"""The scenes of the commands' results: the TTR case (``serialdyn ttr``), a weld
+(:func:`serialdyn.weld.weld`) and a weld tracked in closed loop (:func:`serialdyn.control.track`)."""
 
 from __future__ import annotations
 
@@ -10,6 +10,7 @@ from serialdyn.model import BodyPoint, joint_units
 from serialdyn.motion import Motion
 from serialdyn.report.scene import (
     PATH_POINTS,
+    Curve,
     Event,
     Plot,
     Scene,
@@ -40,7 +41,18 @@ def _force_label(units: tuple[str, ...]) -> str:
 
 def ttr_scene(case) -> Scene:
     """The TTR robot along the paper's ellipse: O3 follows the seam (eq. 8-9), the electrode tip G
-    weaves with phi32; singular instants of the tip's Jacobian (det J = 0) marked."""
+    weaves with phi32; singular instants of the tip's Jacobian (det J = 0) marked.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr.case import paper_case
+    >>> case = paper_case(samples=101)
+    >>> scene = ttr_scene(case)
+    >>> scene.title, scene.path_label
+    ('TTR welding robot along the elliptic seam', 'torch tip G')
+    >>> [plot.title for plot in scene.plots][:2]
+    ["Actuator forces (the paper's Figs. 2-4)", 'Actuator powers Q dq']
+    """
     from serialdyn.figures.ttr import case_text
 
     robot = case.robot
@@ -79,7 +91,15 @@ def ttr_scene(case) -> Scene:
 
 def weld_scene(run) -> Scene:
     """A weld: the robot along the seam with its tool and torch, the traced torch tip, the singular
-    instants of both Jacobians, the first joint-limit violations and the force steps."""
+    instants of both Jacobians, the first joint-limit violations and the force steps.
+
+    Examples
+    --------
+    >>> from serialdyn.weld import weld
+    >>> scene = weld_scene(weld("ttr", "ttr_line", time={"sample_rate": 10}))
+    >>> scene.path_label, len(scene.t), [plot.csv for plot in scene.plots]
+    ('torch tip G', 101, ['forces.csv', 'forces.csv', 'diagnostics.csv'])
+    """
     from serialdyn.figures.weld import case_text
 
     robot, spec, motion = run.robot, run.spec, run.motion
@@ -128,4 +148,90 @@ def weld_scene(run) -> Scene:
         ],
         readout=[Plot("Joints at the slider's time (joints.csv)", "joints.csv", ("t [s]", *joint_cols), ""),
                  Plot("Forces at the slider's time (forces.csv)", "forces.csv", ("t [s]", *force_cols), "")],
+    )
+
+
+def _tool_points(robot, tracked: BodyPoint) -> list[BodyPoint]:
+    """The tool's points from the flange to the tracked point (the flange alone when it is tracked)."""
+    tip = robot.tip_point
+    if tracked.name == tip.name:
+        return [tip]
+    return [tip, tracked] if tip.body == tracked.body else [tracked]
+
+
+def track_scene(result) -> Scene:
+    """A weld tracked in closed loop (a :class:`serialdyn.control.TrackResult`): the true robot's
+    poses along the run (its true joint values), the programmed and the real seam, the path the
+    tracked point actually took, the seam's deviations and the joint-limit crossings marked; plots
+    and readouts from ``track.csv``.
+
+    Examples
+    --------
+    >>> from serialdyn.control import track
+    >>> from serialdyn.motion.seamfile import parse_weld
+    >>> seam = parse_weld('''
+    ... [seam]
+    ... type = "line"
+    ... start = [0.0, 0.1, 1.0]
+    ... end = [0.02, 0.1, 1.0]
+    ... [time]
+    ... law = "travel"
+    ... speed = 0.04
+    ... ramp_time = 0.1
+    ... [weave]
+    ... pattern = "sine"
+    ... amplitude = 0.002
+    ... frequency = 2.0
+    ... ''', "short.toml")
+    >>> result = track("ttr", seam)  # the default scenario: a 2 mm seam shift at mid-weld
+    >>> result
+    TrackResult(ttr, 601 ticks at 1000 Hz, computed-torque: rms 0.671 mm, peak 2.01 mm, settles in 0.203 s)
+    >>> scene = track_scene(result)
+    >>> scene.title, scene.path_label, [curve.label for curve in scene.curves]
+    ('Seam tracking: short.toml', 'tracked point O3', ['real seam'])
+    >>> [event.kind for event in scene.events], {plot.csv for plot in scene.plots}
+    (['shift'], {'track.csv'})
+    """
+    from serialdyn.figures.track import case_text
+
+    r = result
+    robot = r.robot
+    tracked = robot.point(r.point)
+    motion = Motion(r.t, r.q, r.dq, np.zeros_like(r.q))
+    idx, origins, axes, tool = robot_poses(robot, motion, _tool_points(robot, tracked))
+    events = [Event("shift", "seam deviates", float(x), at_time(r.t, r.tool, x)) for x in r.shift_times]
+    events += [Event("limit", f"joint {x.joint} beyond its limit {x.limit:g}", float(x.t), at_time(r.t, r.tool, x.t))
+               for x in r.limits]
+    units = joint_units(robot)
+    joints = [f"{p}_{n} [{u}]" for p in ("q_ref", "q_true") for n, u in zip(robot.joint_names, units.position,
+                                                                          strict=True)]
+    cmd = tuple(f"u_cmd_{n} [{u}]" for n, u in zip(robot.actuator_names, units.force, strict=True))
+    ideal = tuple(f"u_ideal_{n} [{u}]" for n, u in zip(robot.actuator_names, units.force, strict=True))
+    deviation = ("deviation_normal [mm]", "deviation_binormal [mm]")
+    return Scene(
+        title=f"Seam tracking: {r.seam_title}",
+        case=case_text(r),
+        robot=robot.name,
+        joint_names=robot.joint_names,
+        t=r.t[idx].tolist(),
+        index=idx.tolist(),
+        origins=np.round(origins, 6).tolist(),
+        axes=np.round(axes, 6).tolist(),
+        tool=np.round(tool, 6).tolist(),
+        seam=np.round(decimated(r.seam_programmed), 6).tolist(),
+        path=np.round(decimated(r.tool), 6).tolist(),
+        path_label=f"tracked point {r.point}",
+        events=events,
+        plots=[
+            Plot("Tracking error: tool offset from the real seam", "track.csv", deviation, "deviation [mm]"),
+            Plot("Actuator forces: commanded (u_cmd) and ideal (u_ideal)", "track.csv", cmd + ideal,
+                 _force_label(units.force)),
+            Plot("Seam correction of the tool path", "track.csv",
+                 tuple(f"correction_{a} [m]" for a in "xyz"), "correction [m]"),
+        ],
+        readout=[Plot("Tracking at the slider's time (track.csv)", "track.csv",
+                      ("t [s]", *deviation, *(f"tool_{a} [m]" for a in "xyz")), ""),
+                 Plot("Joints at the slider's time (track.csv)", "track.csv", ("t [s]", *joints), ""),
+                 Plot("Forces at the slider's time (track.csv)", "track.csv", ("t [s]", *cmd, *ideal), "")],
+        curves=[Curve("real seam", np.round(decimated(r.seam_real), 6).tolist())],
     )
