@@ -3,6 +3,7 @@ capabilities that general code asks for, recognised from the robot's structure w
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import re
 from pathlib import Path
@@ -124,9 +125,22 @@ def test_urdf_ur5_has_no_capabilities():
     assert capabilities(load_robot(robot_data(UR5))) is None
 
 
+def code_without_docstrings(path) -> str:
+    """The module's source with its docstrings (where the examples may take any robot) blanked."""
+    text = path.read_text()
+    lines = text.splitlines()
+    for node in ast.walk(ast.parse(text)):
+        body = getattr(node, "body", None)
+        if isinstance(body, list) and body and isinstance(body[0], ast.Expr) \
+                and isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str):
+            for k in range(body[0].lineno - 1, body[0].end_lineno):
+                lines[k] = ""
+    return "\n".join(lines)
+
+
 def test_general_modules_name_no_robot():
+    """The general modules' code asks the robot what it offers; only their examples may name one."""
     word = re.compile(r"\bttr\b|TTR|robots\.ttr")
     for module in ("symbolic.py", "codegen.py", "ik.py"):
-        text = (SRC / module).read_text()
-        found = [line for line in text.splitlines() if word.search(line)]
+        found = [line for line in code_without_docstrings(SRC / module).splitlines() if word.search(line)]
         assert not found, f"{module} names the TTR robot: {found[:3]}"
