@@ -135,7 +135,13 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
 def ordered_map(fn: Callable[[int], R], starts: Sequence[int], threads: int | None = None) -> Iterator[R]:
     """``fn(start)`` for every chunk, on up to ``threads`` threads (default: the CPUs), the results
     yielded in order with at most two per thread computed ahead: for chunks consumed in order
-    (sums, a table written row after row) whose work NumPy runs without the GIL."""
+    (sums, a table written row after row) whose work NumPy runs without the GIL.
+
+    Examples
+    --------
+    >>> list(ordered_map(lambda a: a * a, range(0, 10, 3), threads=2))
+    [0, 9, 36, 81]
+    """
     workers = min(cpu_count() if threads is None else threads, len(starts))
     if workers <= 1:
         for start in starts:
@@ -159,7 +165,13 @@ def reuse_freed_memory() -> None:
     """Let this process (and the processes it forks) keep the memory that one chunk frees for the
     next, instead of giving it back to the system and faulting it in again: with glibc's defaults,
     the page faults of a long run in chunks took as much system time as the run's own work.
-    Nothing where the C library is not glibc."""
+    Nothing where the C library is not glibc.
+
+    Examples
+    --------
+    >>> reuse_freed_memory()  # once per process; later calls change nothing
+    >>> reuse_freed_memory()
+    """
     global _reusing
     if _reusing:
         return
@@ -335,6 +347,13 @@ class SingularInstants:
         samples, s.
     rtol : float
         The threshold of ``sigma_min / sigma_max``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> s = SingularInstants([(0.0, 0.0, 1)], np.array([0.0]), np.empty(0), 1e-9)
+    >>> [f"t = {a:g} s" for a, _, _ in s.intervals]
+    ['t = 0 s']
     """
 
     intervals: list[tuple[float, float, int]]
