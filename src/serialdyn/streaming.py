@@ -139,8 +139,8 @@ def ordered_map(fn: Callable[[int], R], starts: Sequence[int], threads: int | No
 
     Examples
     --------
-    >>> list(ordered_map(lambda a: a * a, range(0, 10, 3), threads=2))
-    [0, 9, 36, 81]
+    >>> list(ordered_map(lambda start: start * start, [0, 10, 20, 30], threads=2))
+    [0, 100, 400, 900]
     """
     workers = min(cpu_count() if threads is None else threads, len(starts))
     if workers <= 1:
@@ -351,9 +351,12 @@ class SingularInstants:
     Examples
     --------
     >>> import numpy as np
-    >>> s = SingularInstants([(0.0, 0.0, 1)], np.array([0.0]), np.empty(0), 1e-9)
-    >>> [f"t = {a:g} s" for a, _, _ in s.intervals]
-    ['t = 0 s']
+    >>> t = np.linspace(0.0, 1.0, 11)
+    >>> runs = SingularRuns(1e-9)
+    >>> runs.add(t, np.abs(t - 0.5))  # rank lost at t = 0.5 s
+    >>> found = runs.result()
+    >>> found.intervals, found.instants
+    ([(0.5, 0.5, 1)], array([0.5]))
     """
 
     intervals: list[tuple[float, float, int]]
