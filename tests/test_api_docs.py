@@ -39,6 +39,8 @@ WITH_EXAMPLES = (
     "serialdyn.ik",
     "serialdyn.symbolic",
     "serialdyn.codegen",
+    "serialdyn.control",
+    "serialdyn.figures.symbolic",
     "serialdyn.tolerance",
     "serialdyn.progress",
     "serialdyn.resources",
@@ -59,6 +61,8 @@ WITH_EXAMPLES = (
     "serialdyn.figures.ttr",
     "serialdyn.figures.weld",
     "serialdyn.report.scene",
+    "serialdyn.figures",
+    "serialdyn.report",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

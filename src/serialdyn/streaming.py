@@ -169,7 +169,7 @@ def reuse_freed_memory() -> None:
 
     Examples
     --------
-    >>> reuse_freed_memory()  # once per process; later calls change nothing
+    >>> reuse_freed_memory()  # before a long run in chunks; a second call changes nothing
     >>> reuse_freed_memory()
     """
     global _reusing

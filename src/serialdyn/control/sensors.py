@@ -23,7 +23,15 @@ import numpy as np
 class Encoders:
     """Joint encoders: ``resolution`` (m or rad, 0: exact), position ``noise`` and velocity
     ``velocity_noise`` (standard deviations, m or rad and m/s or rad/s); each one number for every
-    joint or one per joint."""
+    joint or one per joint.
+
+    Examples
+    --------
+    >>> from serialdyn.control import Encoders
+    >>> resolution, noise, velocity_noise = Encoders(resolution=1e-6, noise=(0.0, 0.0, 1e-5)).arrays(3)
+    >>> resolution.tolist(), noise.tolist()  # m or rad, per joint
+    ([1e-06, 1e-06, 1e-06], [0.0, 0.0, 1e-05])
+    """
 
     resolution: float | tuple[float, ...] = 0.0
     noise: float | tuple[float, ...] = 0.0
@@ -44,7 +52,14 @@ class Encoders:
 @dataclass(frozen=True)
 class SeamSensor:
     """Seam sensor: ``rate`` (Hz), ``latency`` (s), ``noise`` (m, standard deviation on each of
-    the two offsets), ``filter`` (s, time constant of the low-pass on its readings)."""
+    the two offsets), ``filter`` (s, time constant of the low-pass on its readings).
+
+    Examples
+    --------
+    >>> from serialdyn.control import SeamSensor
+    >>> SeamSensor(rate=200.0, latency=0.01).ticks(1000.0)  # every 5 ticks, 10 ticks late at 1 kHz
+    (5, 10)
+    """
 
     rate: float = 200.0
     latency: float = 0.01
@@ -71,7 +86,16 @@ class SeamSensor:
 
 @dataclass(frozen=True)
 class Noise:
-    """The noise of one run, drawn in advance: ``encoder`` and ``velocity`` (N, n), ``seam`` (N, 2)."""
+    """The noise of one run, drawn in advance: ``encoder`` and ``velocity`` (N, n), ``seam`` (N, 2).
+
+    Examples
+    --------
+    >>> from serialdyn.control import Encoders, SeamSensor
+    >>> from serialdyn.control.sensors import draw_noise
+    >>> noise = draw_noise(0, 1000, Encoders(noise=1e-6), SeamSensor(noise=2e-5), 3)
+    >>> noise.encoder.shape, noise.velocity.shape, noise.seam.shape
+    ((1000, 3), (1000, 3), (1000, 2))
+    """
 
     encoder: np.ndarray
     velocity: np.ndarray
@@ -79,7 +103,22 @@ class Noise:
 
 
 def draw_noise(seed: int, ticks: int, encoders: Encoders, sensor: SeamSensor, n: int) -> Noise:
-    """White Gaussian noise for ``ticks`` control ticks from ``default_rng(seed)``."""
+    """White Gaussian noise for ``ticks`` control ticks from ``default_rng(seed)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.control import Encoders, SeamSensor
+    >>> from serialdyn.control.sensors import draw_noise
+    >>> a = draw_noise(7, 4000, Encoders(noise=1e-6), SeamSensor(noise=2e-5), 2)
+    >>> b = draw_noise(7, 4000, Encoders(noise=1e-6), SeamSensor(noise=2e-5), 2)
+    >>> bool(np.array_equal(a.seam, b.seam))  # one seed, one run
+    True
+    >>> round(float(a.seam.std() / 2e-5), 1)  # the standard deviation asked
+    1.0
+    >>> float(np.abs(a.velocity).max())  # no velocity noise asked
+    0.0
+    """
     rng = np.random.default_rng(seed)
     _, pos, vel = encoders.arrays(n)
     return Noise(rng.standard_normal((ticks, n)) * pos, rng.standard_normal((ticks, n)) * vel,
