@@ -163,7 +163,19 @@ def track_scene(result) -> Scene:
     """A weld tracked in closed loop (a :class:`serialdyn.control.TrackResult`): the true robot's
     poses along the run (its true joint values), the programmed and the real seam, the path the
     tracked point actually took, the seam's deviations and the joint-limit crossings marked; plots
-    and readouts from ``track.csv``."""
+    and readouts from ``track.csv``.
+
+    Examples
+    --------
+    >>> from dataclasses import replace
+    >>> from serialdyn.control import DEFAULT, track
+    >>> r = track("ttr", "paper", DEFAULT.replace(controller=replace(DEFAULT.controller, rate=200.0)))
+    >>> scene = track_scene(r)
+    >>> scene.path_label, [c.label for c in scene.curves], [e.kind for e in scene.events]
+    ('tracked point O3', ['real seam'], ['shift'])
+    >>> [plot.columns[0] for plot in scene.plots]
+    ['deviation_normal [mm]', 'u_cmd_f10 [N]', 'correction_x [m]']
+    """
     from serialdyn.figures.track import case_text
 
     r = result
