@@ -39,6 +39,8 @@ WITH_EXAMPLES = (
     "serialdyn.ik",
     "serialdyn.symbolic",
     "serialdyn.codegen",
+    "serialdyn.control",
+    "serialdyn.figures.symbolic",
     "serialdyn.tolerance",
     "serialdyn.progress",
     "serialdyn.resources",

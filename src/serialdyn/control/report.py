@@ -53,6 +53,9 @@ def _g(x: float) -> str:
 
 
 def summary_markdown(r: TrackResult) -> str:
+    """The Markdown summary of a tracked weld (``summary.md``): the robot, the weld and the scenario,
+    the deviation of the tool from the real seam (RMS, peak, settling time beside the designed one)
+    and the actuators (limit, time at the limit, peak command, work)."""
     sc = r.scenario
     c = sc.controller
     _, fu = _units(r)
