@@ -84,7 +84,7 @@ def test_any_robot_follows_a_weave_of_the_asked_width_and_frequency(tmp_path, mo
     header, forces = table(out / "forces.csv")
     assert header[1:7] == [f"q{k} [N m]" for k in range(1, 7)] and np.all(np.isfinite(forces))
     summary = (out / "summary.md").read_text()
-    assert "numerical (damped least squares, continuation), orientation held" in summary
+    assert "numerical (damped least squares, batched Newton from a coarse continuation), orientation held" in summary
 
 
 def test_an_unreachable_seam_writes_nothing(tmp_path, capsys):

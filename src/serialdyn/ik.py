@@ -6,6 +6,15 @@ samples starts from a Taylor prediction of the last solved sample), within the j
 ``Body.q_min``/``q_max``. A robot type may offer a closed form for some points, with the same result
 objects (:attr:`serialdyn.robots.Capabilities.closed_form_ik`, such as eq. 9 of the seed paper).
 
+Two strategies give the same joint motion (to the convergence tolerance :data:`IK_RTOL`) and the same
+stops. ``"continuation"`` solves block after block with the pseudo-inverse of the task Jacobian (an
+SVD per sample and Newton step). ``"batched"`` (the default) runs that continuation on every
+:data:`COARSE_STRIDE`-th sample only, then Newton on all samples at once, :data:`NEWTON_CHUNK` at a
+time, each started from the Taylor prediction of the coarse sample before it, with a damped
+least-squares step (:func:`damped_step`) and the rates from one LU solve per sample; from the first
+sample where anything fails (no convergence, a jump, a limit, a singular pose, a rate off the task)
+the continuation takes over, so that an error stops at the same sample with the same reason.
+
 Rates and accelerations are never differenced: ``dq = J^+ v`` and ``ddq = J^+ (a - dJ/dt dq)``,
 where ``dJ/dt dq`` is the point's acceleration at ``ddq = 0`` from the kinematic recursion.
 
@@ -49,6 +58,26 @@ AVOID_RTOL = 1e-9
 
 MAX_BLOCK = 512
 """Most samples solved together from one prediction."""
+
+COARSE_STRIDE = 16
+"""The batched strategy follows every 16th sample by continuation first; every other sample starts
+Newton from the prediction of the coarse sample before it, at most 15 samples away."""
+
+NEWTON_CHUNK = 8192
+
+COARSE_BLOCK = 64
+"""Coarse samples in the first block of the coarse pass; a block doubles while Newton converges on
+all its samples in a few steps, and shrinks to what converged otherwise."""
+"""Samples solved together by the batched strategy: memory stays bounded at any length."""
+
+DLS_DAMPING = 1e-12
+"""Damping of a least-squares step, a fraction of the mean squared singular value of the task
+Jacobian (``trace(A^T A) / k``): below the rounding error of ``A^T A`` wherever a pose is accepted
+(``sigma_min / sigma_max`` far above ``sqrt(DLS_DAMPING)``), so Newton converges as with the
+pseudo-inverse, and the solve never fails on a rank-deficient matrix."""
+
+STRATEGIES = ("batched", "continuation")
+"""How :meth:`NumericalIK.solve` follows a path (see the module's description)."""
 
 NEWTON_ITERATIONS = 12
 LM_ITERATIONS = 400
@@ -266,6 +295,42 @@ def _jacobian(state, point: BodyPoint, active, orientation: bool, n: int) -> np.
     return np.concatenate([lin, ang], axis=1)
 
 
+def damped_step(a: np.ndarray, rhs: np.ndarray, damping: float = DLS_DAMPING) -> np.ndarray:
+    """Damped least-squares steps ``x = (A^T A + mu E)^{-1} A^T r`` for a batch of matrices.
+
+    ``a`` is (N, m, k), ``rhs`` (N, m), the result (N, k); ``mu = damping * trace(A^T A) / k`` per
+    sample (a floor keeps it positive for a zero matrix). One k x k solve per sample instead of an SVD:
+    a Newton step on a full-rank task is the pseudo-inverse's to rounding, and a rank-deficient one
+    still has a finite, small step.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a = np.array([[[2.0, 0.0], [0.0, 4.0]]])
+    >>> np.allclose(damped_step(a, np.array([[2.0, 4.0]])), [[1.0, 1.0]])
+    True
+    >>> damped_step(np.zeros((1, 2, 2)), np.ones((1, 2)))
+    array([[0., 0.]])
+    """
+    at = np.swapaxes(a, 1, 2)
+    ata = at @ a
+    k = ata.shape[-1]
+    mu = np.maximum(damping * np.trace(ata, axis1=1, axis2=2) / k, np.finfo(float).tiny)
+    diag = np.arange(k)
+    ata[:, diag, diag] += mu[:, None]
+    return np.linalg.solve(ata, (at @ rhs[:, :, None]))[:, :, 0]
+
+
+def _pseudo_inverse_solver(a: np.ndarray, lu: bool):
+    """``r -> A^+ r`` for right-hand sides (N, m): by LU solves where ``lu`` and ``A`` is square (the
+    pseudo-inverse of a non-singular matrix is its inverse, and LU costs a fraction of the SVD), by
+    the SVD otherwise. Raises ``numpy.linalg.LinAlgError`` for an exactly singular square matrix."""
+    if lu and a.shape[1] == a.shape[2]:
+        return lambda r: np.linalg.solve(a, r[:, :, None])[:, :, 0]
+    pinv = np.linalg.pinv(a)
+    return lambda r: np.einsum("nij,nj->ni", pinv, r)
+
+
 def _conditioning(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     sv = np.linalg.svd(jac, compute_uv=False)
     ratio = np.divide(sv[:, -1], sv[:, 0], out=np.zeros(sv.shape[0]), where=sv[:, 0] > 0)
@@ -312,6 +377,10 @@ class NumericalIK:
         Stop where the task Jacobian's ``sigma_min / sigma_max`` falls to this (the criterion of
         :func:`serialdyn.jacobians.singularities`), or where it has a local minimum below its square
         root (a singular pose crossed between samples).
+    strategy : {"batched", "continuation"}
+        How :meth:`solve` follows the path: Newton on all samples at once from a coarse continuation,
+        or the continuation block by block with the pseudo-inverse (see the module's description).
+        Both give the same motion to the convergence tolerance and stop at the same sample.
 
     :meth:`solve` fixes the redundancy from the first sample of the path it is given; :meth:`at`
     then evaluates states of that same solution between samples.
@@ -319,7 +388,10 @@ class NumericalIK:
 
     def __init__(self, robot: Robot, point=None, initial=None, orientation: bool = False,
                  singular_rtol: float = SINGULAR_RTOL, free_axis: bool = False, avoid: bool = False,
-                 axis=(0.0, 0.0, 1.0)):
+                 axis=(0.0, 0.0, 1.0), strategy: str = "batched"):
+        if strategy not in STRATEGIES:
+            raise ValueError(f"strategy={strategy!r}: expected one of {', '.join(STRATEGIES)}")
+        self.strategy = strategy
         self.robot = robot
         axis = np.asarray(axis, dtype=float)
         if axis.shape != (3,) or not np.linalg.norm(axis) > 0:
@@ -497,19 +569,25 @@ class NumericalIK:
             return np.zeros((q.shape[0], 0))
         return -(q[:, list(self.active)] - self._q_ref) @ self._z.T * self._z_scale
 
-    def _rates(self, q: np.ndarray, target: PointTarget, scale: float):
-        """``dq = A^+ [v; 0]``, ``ddq = A^+ [a - dJ/dt dq; 0]`` on the active joints."""
+    def _rates(self, q: np.ndarray, target: PointTarget, scale: float, lu: bool = False):
+        """``dq = A^+ [v; 0]``, ``ddq = A^+ [a - dJ/dt dq; 0]`` on the active joints (``lu``: by LU
+        solves where ``A`` is square and not singular)."""
         act = list(self.active)
         n = q.shape[0]
         err, jac = self._evaluate(q, target, scale)
-        pinv = np.linalg.pinv(self._augment(jac))
+        aug = self._augment(jac)
         pad = np.zeros((n, 0 if self._z is None else self._z.shape[0]))
         vel, acc = self._task_rates(target, scale)
         dq = np.zeros_like(q)
-        dq[:, act] = np.einsum("nij,nj->ni", pinv, np.concatenate([vel, pad], axis=1))
+        try:
+            solve = _pseudo_inverse_solver(aug, lu)
+            dq[:, act] = solve(np.concatenate([vel, pad], axis=1))
+        except np.linalg.LinAlgError:
+            solve = _pseudo_inverse_solver(aug, False)
+            dq[:, act] = solve(np.concatenate([vel, pad], axis=1))
         rhs = acc - self._bias(q, dq, scale, target)
         ddq = np.zeros_like(q)
-        ddq[:, act] = np.einsum("nij,nj->ni", pinv, np.concatenate([rhs, pad], axis=1))
+        ddq[:, act] = solve(np.concatenate([rhs, pad], axis=1))
         miss_v = np.abs(np.einsum("nij,nj->ni", jac, dq[:, act]) - vel).max(axis=1)
         miss_a = np.abs(np.einsum("nij,nj->ni", jac, ddq[:, act]) - rhs).max(axis=1)
         ratio, manip = _conditioning(jac)
@@ -537,7 +615,18 @@ class NumericalIK:
             raise IKError("unreachable", f"t = {t[0]:.6g} s: no converged solution at {_fmt(target.position[0])}",
                           float(t[0]), target.position[0], 0, None)
         self._store(out, slice(0, 1), q_first, target, scale, tol)
-        i, block = 0, 32
+        i = self._batched(out, target, scale, tol) if self.strategy == "batched" else 0
+        self._continue(out, target, i, scale, tol)
+        how = "batched Newton from a coarse continuation" if self.strategy == "batched" else "continuation"
+        return IKSolution(Motion(t, out.q, out.dq, out.ddq), self.point, self.active, out.resid, out.ratio,
+                          out.manip, f"numerical (damped least squares, {how})")
+
+    def _continue(self, out: _Arrays, target: PointTarget, i: int, scale: float, tol: float) -> None:
+        """Solve the samples after ``i`` block by block, each from the Taylor prediction of the last
+        solved sample, with the pseudo-inverse; a block that fails is halved down to one sample."""
+        t = target.t
+        n_samples = t.shape[0]
+        block = 32
         while i < n_samples - 1:
             j = min(n_samples - 1, i + block)
             idx = slice(i + 1, j + 1)
@@ -557,8 +646,94 @@ class NumericalIK:
             i = j
             if iters <= 5:
                 block = min(2 * block, MAX_BLOCK)
-        return IKSolution(Motion(t, out.q, out.dq, out.ddq), self.point, self.active, out.resid, out.ratio,
-                          out.manip, "numerical (damped least squares, continuation)")
+
+    def _batched(self, out: _Arrays, target: PointTarget, scale: float, tol: float) -> int:
+        """Solve the samples after the first together: a continuation over every
+        :data:`COARSE_STRIDE`-th sample, then Newton with damped least-squares steps on all samples,
+        :data:`NEWTON_CHUNK` at a time, each from the prediction of the coarse sample before it.
+        Returns the last sample accepted: the one before the first that does not converge, jumps, or
+        meets a check of :meth:`_store` (the continuation goes on from there)."""
+        t = target.t
+        n_samples = t.shape[0]
+        if n_samples <= 2 * COARSE_STRIDE:
+            return 0
+        idx = np.unique(np.append(np.arange(0, n_samples, COARSE_STRIDE), n_samples - 1))
+        coarse = target.slice(idx)
+        c = _Arrays(np.tile(self.initial, (idx.size, 1)), idx.size)
+        for name in ("q", "dq", "ddq", "ratio", "manip", "resid"):
+            getattr(c, name)[0] = getattr(out, name)[0]
+        solved = self._coarse(c, coarse, scale, tol)
+        end = int(idx[solved - 1])
+        i = 0
+        for start in range(1, end + 1, NEWTON_CHUNK):
+            sl = slice(start, min(start + NEWTON_CHUNK, end + 1))
+            k = np.searchsorted(idx[:solved], np.arange(sl.start, sl.stop), side="right") - 1
+            dt = (t[sl] - coarse.t[k])[:, None]
+            blk = target.slice(sl)
+            qb, converged = self._newton_all(c.q[k] + c.dq[k] * dt + 0.5 * c.ddq[k] * dt**2, blk, scale, tol)
+            rates = self._rates(qb, blk, scale, lu=True)
+            bad = [int(x) for x in np.flatnonzero(~converged)[:1]]
+            jump = self._first_jump(out.q[i], out.dq[i], t[i], qb, rates[0], blk.t)
+            bad += [] if jump is None else [jump]
+            self._keep(out, sl, qb, rates)
+            found = self._problems(out, sl, qb, target, tol, rates)
+            bad += [] if found is None else [found[0]]
+            if bad:
+                return start + min(bad) - 1
+            i = sl.stop - 1
+        return i
+
+    def _coarse(self, out: _Arrays, target: PointTarget, scale: float, tol: float) -> int:
+        """Follow the coarse samples block by block: Newton with damped least-squares steps from the
+        last solved sample, keeping the samples that converge and continue it (up to the first that
+        does not). Returns how many samples are solved (at least the first)."""
+        t = target.t
+        n = t.shape[0]
+        i, block = 0, COARSE_BLOCK
+        while i < n - 1:
+            sl = slice(i + 1, min(n, i + 1 + block))
+            blk = target.slice(sl)
+            # Newton's first step from the last solved sample is the first-order prediction along the
+            # target's own displacement, which follows a weave over many cycles (a Taylor prediction in
+            # time does not).
+            guess = np.broadcast_to(out.q[i], (sl.stop - sl.start, out.q.shape[1])).copy()
+            qb, converged, iters = self._newton_all(guess, blk, scale, tol, count=True)
+            good = int(np.argmin(converged)) if not converged.all() else converged.size
+            if good:
+                sub = slice(sl.start, sl.start + good)
+                rates = self._rates(qb[:good], target.slice(sub), scale, lu=True)
+                jump = self._first_jump(out.q[i], out.dq[i], t[i], qb[:good], rates[0], t[sub])
+                good = good if jump is None else jump
+            if not good:
+                if block == 1:
+                    return i + 1
+                block = max(1, block // 4)
+                continue
+            sub = slice(sl.start, sl.start + good)
+            self._keep(out, sub, qb[:good], tuple(x[:good] for x in rates))
+            i = sub.stop - 1
+            block = min(2 * block, NEWTON_CHUNK) if good == sl.stop - sl.start and iters <= 5 else max(good, 1)
+
+        return n
+
+    def _newton_all(self, q: np.ndarray, target: PointTarget, scale: float, tol: float, count: bool = False):
+        """Newton steps with :func:`damped_step` on every sample; returns (q, converged (N,) bool)."""
+        act = list(self.active)
+        for it in range(1, NEWTON_ITERATIONS + 1):
+            err, jac = self._evaluate(q, target, scale)
+            null = self._null_residual(q)
+            done = (np.abs(err).max(axis=1) <= tol) & (np.abs(null).max(axis=1, initial=0.0) <= tol)
+            step = damped_step(self._augment(jac), np.concatenate([err, null], axis=1))
+            step[~np.all(np.isfinite(step), axis=1)] = 0.0
+            q = q.copy()
+            # As in _newton: the step after convergence takes the error to rounding.
+            q[:, act] += step
+            if done.all():
+                return (q, done, it) if count else (q, done)
+        err, _ = self._evaluate(q, target, scale)
+        null = self._null_residual(q)
+        done = (np.abs(err).max(axis=1) <= tol) & (np.abs(null).max(axis=1, initial=0.0) <= tol)
+        return (q, done, NEWTON_ITERATIONS) if count else (q, done)
 
     def _away_from_limits(self, q: np.ndarray, target: PointTarget, scale: float, tol: float) -> np.ndarray:
         """Descend :func:`redundancy_cost` along the null space of the task at one sample: the step is
@@ -610,24 +785,43 @@ class NumericalIK:
         self._z_scale = scale
 
     @staticmethod
-    def _continuous(q_prev, dq_prev, t_prev, q_blk, dq_blk, t_blk) -> bool:
-        """Whether a block's solutions continue the last solved sample rather than jump to another
-        branch: each increment of q must be of the size the rates predict."""
+    def _first_jump(q_prev, dq_prev, t_prev, q_blk, dq_blk, t_blk) -> int | None:
+        """The first sample of a block (index in it) that does not continue the one before it but jumps
+        to another branch, or None: each increment of q must be of the size the rates predict."""
         qs = np.vstack([q_prev, q_blk])
         rates = np.vstack([dq_prev, dq_blk])
         dt = np.diff(np.concatenate([[t_prev], t_blk]))[:, None]
         step = np.diff(qs, axis=0)
         mean = 0.5 * (rates[1:] + rates[:-1]) * dt
         allowed = (np.abs(rates[1:]) + np.abs(rates[:-1])) * dt + 1e-9 * (1.0 + np.abs(qs[1:]))
-        return bool(np.all(np.abs(step - mean) <= allowed))
+        bad = np.flatnonzero(np.any(np.abs(step - mean) > allowed, axis=1))
+        return int(bad[0]) if bad.size else None
+
+    @classmethod
+    def _continuous(cls, q_prev, dq_prev, t_prev, q_blk, dq_blk, t_blk) -> bool:
+        """Whether a block's solutions continue the last solved sample (:meth:`_first_jump`)."""
+        return cls._first_jump(q_prev, dq_prev, t_prev, q_blk, dq_blk, t_blk) is None
+
+    @staticmethod
+    def _keep(out: _Arrays, idx: slice, q_blk, rates) -> None:
+        d1, d2, r, mnp, _, _, resid = rates
+        out.q[idx], out.dq[idx], out.ddq[idx], out.ratio[idx], out.manip[idx] = q_blk, d1, d2, r, mnp
+        out.resid[idx] = resid
 
     def _store(self, out: _Arrays, idx: slice, q_blk, target: PointTarget, scale, tol, rates=None) -> None:
         """Keep a solved block, then stop at its first sample beyond a limit, singular or off the path's
         directions."""
-        blk = target.slice(idx)
-        d1, d2, r, mnp, miss_v, miss_a, resid = rates if rates is not None else self._rates(q_blk, blk, scale)
-        out.q[idx], out.dq[idx], out.ddq[idx], out.ratio[idx], out.manip[idx] = q_blk, d1, d2, r, mnp
-        out.resid[idx] = resid
+        rates = rates if rates is not None else self._rates(q_blk, target.slice(idx), scale)
+        self._keep(out, idx, q_blk, rates)
+        found = self._problems(out, idx, q_blk, target, tol, rates)
+        if found:
+            k, reason, msg = found
+            self._raise(reason, msg, out, target, idx.start + k)
+
+    def _problems(self, out: _Arrays, idx: slice, q_blk, target: PointTarget, tol, rates):
+        """The first sample of a kept block (index in it) beyond a limit, singular or off the path's
+        directions, as ``(index, reason, message)``, or None."""
+        _, _, r, _, miss_v, miss_a, _ = rates
         found = []
         vio = _limit_violation(self.robot, q_blk, 0.0)
         if vio is not None:
@@ -647,9 +841,7 @@ class NumericalIK:
         if miss.size:
             found.append((int(miss[0]), "unreachable", f"the path's velocity or acceleration leaves the "
                                                        f"directions point {self.point.name!r} can move in"))
-        if found:
-            k, reason, msg = min(found)
-            self._raise(reason, msg, out, target, idx.start + k)
+        return min(found) if found else None
 
     def _near_singular(self, out: _Arrays, idx: slice, r: np.ndarray) -> int | None:
         """The first sample of a block where the ratio has a local minimum below ``sqrt(singular_rtol)``:
@@ -713,5 +905,5 @@ def add_joint_weave(motion: Motion, joint: int, weave: ScalarLaw) -> Motion:
 
 __all__ = [
     "IKError", "IKSolution", "NumericalIK", "PointTarget", "active_joints", "add_joint_weave", "check_limits",
-    "redundancy_cost", "rotation_vector", "task_jacobian",
+    "damped_step", "redundancy_cost", "rotation_vector", "task_jacobian",
 ]
