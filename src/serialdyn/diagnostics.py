@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from serialdyn.jacobians import SINGULAR_RTOL, Singularities, singularities
+from serialdyn.jacobians import SINGULAR_RTOL, Singularities
 from serialdyn.model import Robot, joint_units
 from serialdyn.motion.core import Motion
 
@@ -343,8 +343,12 @@ def manipulability(jacobian: np.ndarray, t: np.ndarray, rtol: float = SINGULAR_R
     >>> manipulability(np.array([[[1.0, 0.0, 0.0], [0.0, 3.0, 0.0]]]), np.array([0.0])).value
     array([3.])
     """
+    # One SVD gives both the product of the singular values and the ratio of singularities().
     sv = np.linalg.svd(jacobian, compute_uv=False)
-    return Manipulability(np.asarray(t), np.prod(sv, axis=1), singularities(jacobian, t, rtol))
+    largest = sv[:, 0]
+    ratio = np.divide(sv[:, -1], largest, out=np.zeros_like(largest), where=largest > 0)
+    t = np.asarray(t)
+    return Manipulability(t, np.prod(sv, axis=1), Singularities(t, ratio, ratio <= rtol, rtol))
 
 
 def weld_events(seam, law, weave=None) -> tuple[Event, ...]:

@@ -58,6 +58,10 @@ a crossing of a cell is counted to about 1/64 of its time."""
 MAX_FINE_SAMPLES = 2_000_000
 """Bound on the interpolated samples of a deposit map (memory: about 200 bytes each)."""
 
+FINE_CHUNK = 32768
+"""Interpolated samples of a deposit map evaluated together: their intermediates stay in the CPU's
+cache, which halves the time of the whole map against one pass over all of them."""
+
 FOOT_ITERATIONS = 6
 """Newton steps for the foot point on the seam (quadratic convergence from the travel ``s(t)``)."""
 
@@ -613,11 +617,14 @@ def deposit_map(seam: Seam, t: np.ndarray, point: PointPath, s_guess: np.ndarray
     fine_t = t[k] + frac * steps[k]
     weight = steps[k] / sub[k]
     fine_s = s_guess[k] + frac * (s_guess[k + 1] - s_guess[k])
-    if position_at is None:
-        fine_x = hermite_quintic(t, point.position, point.velocity, point.acceleration, fine_t)
-    else:
-        fine_x = np.asarray(position_at(fine_t), dtype=float)
-    s, w = seam_coordinates(seam, fine_x, fine_s, tool_axis)
+    s, w = np.empty_like(fine_t), np.empty_like(fine_t)
+    for start in range(0, fine_t.size, FINE_CHUNK):
+        part = slice(start, start + FINE_CHUNK)
+        if position_at is None:
+            fine_x = hermite_quintic(t, point.position, point.velocity, point.acceleration, fine_t[part])
+        else:
+            fine_x = np.asarray(position_at(fine_t[part]), dtype=float)
+        s[part], w[part] = seam_coordinates(seam, fine_x, fine_s[part], tool_axis)
     lo, hi = float(w.min()), float(w.max())
     if hi - lo <= 1e-9 * seam.length:
         half = 0.5 * ds_cell
