@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from benchmarks import control, report, single_state, suite
+from benchmarks import weld as weld_bench
 from serialdyn.io.output import write_folder
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -66,6 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     result = suite.run(config, progress)
     result["single_state"] = single_state.run(args.quick)
     result["control"] = control.run(args.quick)
+    result["weld"] = weld_bench.run(args.quick)
     previous = report.previous_on_other_cpu(result, recorded_runs(args.out)) if not args.quick else None
     written = write_folder(args.out, files(result, previous))
     if not args.quick and args.out.resolve() == RESULTS:
@@ -75,12 +77,13 @@ def main(argv: list[str] | None = None) -> int:
     print(report.markdown(result))
     print(single_state.markdown(result["single_state"]))
     print(control.markdown(result["control"]))
+    print(weld_bench.markdown(result["weld"]))
     print(f"wrote {', '.join(p.name for p in written)} to {args.out} in {time.perf_counter() - start:.0f} s")
     if args.sweep:
         from benchmarks import sweep
 
         sweep.main(["--quick"] * args.quick + ["--out", str(args.out)])
-    failed = suite.failures(result)
+    failed = suite.failures(result) + weld_bench.failures(result["weld"])
     for t in failed:
         print(f"target not met: {t['target']}", file=sys.stderr)
     return 1 if failed else 0
