@@ -8,10 +8,11 @@ objects (:attr:`serialdyn.robots.Capabilities.closed_form_ik`, such as eq. 9 of 
 
 Two strategies give the same joint motion (to the convergence tolerance :data:`IK_RTOL`) and the same
 stops. ``"continuation"`` solves block after block with the pseudo-inverse of the task Jacobian (an
-SVD per sample and Newton step). ``"batched"`` (the default) runs that continuation on every
-:data:`COARSE_STRIDE`-th sample only, then Newton on all samples at once, :data:`NEWTON_CHUNK` at a
-time, each started from the Taylor prediction of the coarse sample before it, with a damped
-least-squares step (:func:`damped_step`) and the rates from one LU solve per sample; from the first
+SVD per sample and Newton step). ``"batched"`` (the default) first follows every
+:data:`COARSE_STRIDE`-th sample, block by block from the last solved one, then runs Newton on all
+samples at once, :data:`NEWTON_CHUNK` at a time, each started from the Taylor prediction of the
+coarse sample before it; both passes take a damped least-squares step (:func:`damped_step`, one
+k x k solve per sample instead of an SVD) and the rates from one LU solve per sample; from the first
 sample where anything fails (no convergence, a jump, a limit, a singular pose, a rate off the task)
 the continuation takes over, so that an error stops at the same sample with the same reason.
 
@@ -648,8 +649,8 @@ class NumericalIK:
                 block = min(2 * block, MAX_BLOCK)
 
     def _batched(self, out: _Arrays, target: PointTarget, scale: float, tol: float) -> int:
-        """Solve the samples after the first together: a continuation over every
-        :data:`COARSE_STRIDE`-th sample, then Newton with damped least-squares steps on all samples,
+        """Solve the samples after the first together: every :data:`COARSE_STRIDE`-th sample first
+        (:meth:`_coarse`), then Newton with damped least-squares steps on all samples,
         :data:`NEWTON_CHUNK` at a time, each from the prediction of the coarse sample before it.
         Returns the last sample accepted: the one before the first that does not converge, jumps, or
         meets a check of :meth:`_store` (the continuation goes on from there)."""

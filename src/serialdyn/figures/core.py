@@ -53,7 +53,13 @@ _JOBS: list[tuple[str, FigureJob]] = []
 def _draw(k: int, formats: Sequence[str]) -> dict[str, bytes]:
     name, job = _JOBS[k]
     fig = job()
-    return {f"{name}.{fmt}": figure_bytes(fig, fmt) for fmt in formats}
+    out = {}
+    for fmt in formats:
+        out[f"{name}.{fmt}"] = figure_bytes(fig, fmt)
+        # The layout found for the first format holds for the others: laying it out again would
+        # take a third of the figure's time and give the same positions.
+        fig.set_layout_engine("none")
+    return out
 
 
 def _draw_all(k_formats: tuple[int, tuple[str, ...]]) -> dict[str, bytes]:
