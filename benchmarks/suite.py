@@ -91,6 +91,7 @@ TARGETS = {
     "growth_r2": 0.98,
     "rel_diff": 1e-10,
     "compiled_vs_pin2": 2.0,
+    "readme_snippet_ns": 120.0,  # issue 13: the README's long-motion code as written, from t
 }
 """The figures of issues 5 and 13, at the full sizes (N = 1e7 for TTR, 1e6 for UR5 and Panda, two
 cores). Linear growth of a cost is read as a straight-line fit with R^2 >= ``growth_r2``."""
@@ -149,14 +150,16 @@ class Job:
     """Makes the inputs of ``run(k)`` (outside the timed runs)."""
 
 
-def _timed(run: Callable[[], np.ndarray], repeats: int, budget_s: float = math.inf) -> tuple[list[float], np.ndarray]:
-    """Wall times of ``repeats`` runs, or of at least 3 once they have taken ``budget_s`` together."""
+def _timed(run: Callable[[], np.ndarray], repeats: int, budget_s: float = math.inf,
+           clock: Callable[[], float] = time.perf_counter) -> tuple[list[float], np.ndarray]:
+    """Times of ``repeats`` runs (wall, or by ``clock``), or of at least 3 once they have taken
+    ``budget_s`` together."""
     times: list[float] = []
     result = None
     while len(times) < repeats and not (len(times) >= 3 and sum(times) > budget_s):
-        start = time.perf_counter()
+        start = clock()
         result = run()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return times, result
 
 
@@ -312,7 +315,7 @@ def generated_from_t_jobs(params: TTRParameters, t: np.ndarray, numba: bool) -> 
     codegen, threads = _codegen(), _numba_threads(numba)
     if codegen is None:
         return []
-    from serialdyn.robots.ttr.symbolic import ttr_time_kernel
+    from serialdyn.robots.ttr.kernel import ttr_time_kernel
 
     kernel = ttr_time_kernel(params)
     note = "motion and forces in one closed form of t"
@@ -412,13 +415,16 @@ def _one_numba_thread(wanted: bool):
     return context() if _numba_threads(wanted) is not None else contextlib.nullcontext()
 
 
-def _growth_points(robot, motion: Motion, codegen, config: Config) -> list[dict]:
+def _growth_points(robot, motion: Motion, codegen, config: Config, compiled_only: bool = False) -> list[dict]:
     q, dq, ddq = motion.q, motion.dq, motion.ddq
-    start = time.perf_counter()
-    virtual_powers(robot, motion.slice(0, min(motion.samples, 2)), chunk=1, threads=1)
-    builds = {RECURSION: time.perf_counter() - start}
-    jobs = [Job(RECURSION, True, "q, dq, ddq", 1, lambda k: virtual_powers(robot, motion, threads=1).Q)]
-    if codegen is not None:
+    builds: dict[str, float] = {}
+    jobs = []
+    if not compiled_only:
+        start = time.perf_counter()
+        virtual_powers(robot, motion.slice(0, min(motion.samples, 2)), chunk=1, threads=1)
+        builds[RECURSION] = time.perf_counter() - start
+        jobs.append(Job(RECURSION, True, "q, dq, ddq", 1, lambda k: virtual_powers(robot, motion, threads=1).Q))
+    if codegen is not None and not compiled_only:
         start = time.perf_counter()
         kernel = codegen.inverse_dynamics_kernel(robot)
         builds[f"{GENERATED} (numpy)"] = builds[f"{GENERATED} (numba)"] = time.perf_counter() - start
@@ -440,41 +446,48 @@ def _growth_points(robot, motion: Motion, codegen, config: Config) -> list[dict]
     scale = float(np.abs(reference).max())
     points = []
 
-    def measure(job: Job) -> None:
+    def measure(job: Job, clock: Callable[[], float]) -> None:
         job.run(motion.samples)
-        times, forces = _timed(lambda job=job: job.run(motion.samples), config.repeats)
-        ns = float(np.median(times)) / motion.samples * 1e9
+        times, forces = _timed(lambda job=job: job.run(motion.samples), config.repeats, clock=clock)
+        ns = float(np.min(times)) / motion.samples * 1e9
         points.append({"joints": robot.n, "method": job.method, "threads": job.threads, "ns": ns,
                        "rel_diff": float(np.abs(forces - reference).max()) / scale,
                        "build_s": builds.get(job.method),
                        "operations": recorded_operations(robot) if job.method == RECURSION else None})
 
+    # One thread: CPU time of the process, which other work on a shared machine does not inflate as
+    # it does wall time (the straight-line fits of cost against joints read this); two threads: wall.
     with _one_numba_thread(config.numba):
         for job in jobs:
-            measure(job)
+            measure(job, time.process_time)
     for job in parallel:
-        measure(job)
+        measure(job, time.perf_counter)
     return points
 
 
-def growth_case(config: Config) -> dict:
-    """ns/sample against the number of joints on one thread: our recursion and the generated
-    kernel (where it exists, NumPy and numba variants) beside Pinocchio's ``rneaInParallel``.
+def growth_case(config: Config, compiled_only: bool = False) -> dict:
+    """ns/sample against the number of joints on one thread (CPU time, best of the repeats): our
+    recursion and the generated kernel (where it exists, NumPy and numba variants) beside
+    Pinocchio's ``rneaInParallel``.
     ``build_s`` is the time to record the recursion or to load or generate the kernel. The
-    compiled recursion and Pinocchio also run on 2 threads (points with ``threads`` 2, not fitted)."""
+    compiled recursion and Pinocchio also run on 2 threads (points with ``threads`` 2, wall time, best
+    of the repeats, not fitted). ``compiled_only``: the compiled recursion and Pinocchio alone (the
+    rows of ``python -m benchmarks.recursion``)."""
     rng = np.random.default_rng(config.seed)
-    codegen = _codegen()
+    codegen = None if compiled_only else _codegen()
     points = []
     for n in config.growth_joints:
         robot = models.random_chain(rng, n)
-        points += _growth_points(robot, models.sine_motion(rng, n, config.growth_samples), codegen, config)
+        points += _growth_points(robot, models.sine_motion(rng, n, config.growth_samples), codegen, config,
+                                 compiled_only)
     fits = {}
     single = [p for p in points if p.get("threads", 1) == 1]
     for method in dict.fromkeys(p["method"] for p in single):
         mine = [p for p in single if p["method"] == method]
         fits[method] = _line([p["joints"] for p in mine], [p["ns"] for p in mine], "ns")
     recursion = [p for p in single if p["method"] == RECURSION]
-    operations = _line([p["joints"] for p in recursion], [p["operations"] for p in recursion], "operations")
+    operations = _line([p["joints"] for p in recursion], [p["operations"] for p in recursion], "operations") \
+        if recursion else None
     return {"samples": config.growth_samples, "threads": 1, "points": points, "fits": fits,
             "operations_fit": operations}
 
@@ -491,7 +504,8 @@ def _line(x, y, what: str) -> dict:
 
 def startup_case(config: Config) -> dict:
     """Wall time of ``python -m serialdyn ttr`` with its defaults (output to a temporary folder),
-    including the start of Python, on a warm cache (one run first); ``python -c pass`` beside it."""
+    including the start of Python, on a warm cache (one run first); ``python -c pass`` beside it.
+    The load averages (1, 5, 15 min) at the end say how busy the machine was."""
     if config.startup_runs < 1:
         return {}
     env = _subprocess_env()
@@ -506,7 +520,7 @@ def startup_case(config: Config) -> dict:
                 subprocess.run(command, cwd=tmp, env=env, check=True, capture_output=True)
                 if i:
                     times.append(time.perf_counter() - start)
-            result[name] = {"median_s": float(np.median(times)), "runs_s": times}
+            result[name] = {"median_s": float(np.median(times)), "runs_s": times, "load_average": os.getloadavg()}
     return result
 
 
@@ -573,6 +587,8 @@ def targets(result: dict, config: Config) -> list[dict]:
     n_ttr, n_ur5 = sci(config.ttr_samples), sci(config.ur5_samples)
     check(f"TTR from t, recursion, N = {n_ttr}", ns("ttr", RECURSION, "t"), TARGETS["ttr_recursion_ns"],
           "below", "ns/sample")
+    check(f"TTR from t, the README snippet as written, N = {n_ttr}", ns("ttr", "README snippet", "t"),
+          TARGETS["readme_snippet_ns"], "below", "ns/sample")
     check(f"UR5, recursion, N = {n_ur5}", ns("ur5", RECURSION), TARGETS["ur5_recursion_ns"], "below", "ns/sample")
     check(f"TTR from t, generated kernel, N = {n_ttr}", ns("ttr", GENERATED, "t"),
           TARGETS["ttr_generated_ns"], "below", "ns/sample")

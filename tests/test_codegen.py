@@ -5,6 +5,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,7 +17,7 @@ from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.model import Body, Robot
 from serialdyn.opcounts import table
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
-from serialdyn.robots.ttr.symbolic import ttr_time_kernel
+from serialdyn.robots.ttr.kernel import ttr_time_kernel
 from tests.chains import SineMotion, random_robot
 from tests.helpers import RTOL_ROUNDING, assert_rel_close
 
@@ -199,3 +200,50 @@ def test_numba_kernel_loads_compiled_from_the_cache_in_a_new_process(tmp_path):
     """)
     subprocess.run([sys.executable, "-c", script], check=True, timeout=120)
     np.testing.assert_array_equal(np.load(tmp_path / "q.npy"), expected)
+
+
+def test_cached_kernels_load_and_run_without_sympy(tmp_path):
+    """A cached kernel, of a robot or of the TTR motion of t, needs no symbolic work: a new
+    process loads and evaluates both with SymPy never imported."""
+    robot, params = random_robot(np.random.default_rng(21), 4), TTRParameters()
+    C.inverse_dynamics_kernel(robot, tmp_path)
+    ttr_time_kernel(params, True, tmp_path)
+    script = textwrap.dedent(f"""
+        import sys
+        import numpy as np
+        from serialdyn import codegen as C
+        from serialdyn.robots.ttr import TTRParameters
+        from serialdyn.robots.ttr.kernel import ttr_time_kernel
+        from tests.chains import random_robot
+        robot = random_robot(np.random.default_rng(21), 4)
+        k = C.inverse_dynamics_kernel(robot, {str(tmp_path)!r})
+        t = ttr_time_kernel(TTRParameters(), True, {str(tmp_path)!r})
+        assert (k.origin, t.origin) == ("cache", "cache"), (k.reason, t.reason)
+        z = np.zeros((3, 4))
+        assert np.isfinite(k(z, z, z)).all() and np.isfinite(t(np.linspace(0.0, 1.0, 3))).all()
+        assert "sympy" not in sys.modules, "SymPy was imported"
+    """)
+    subprocess.run([sys.executable, "-c", script], check=True, timeout=120, cwd=str(Path(__file__).parents[1]))
+
+
+def test_auto_backend_answers_with_numpy_until_numba_is_ready(tmp_path):
+    """The first call gives the NumPy variant's forces at once and loads the numba variant in the
+    background; once it is ready the same call runs it, and both agree with the recursion."""
+    robot = ttr_robot()
+    q, dq, ddq = _states(np.random.default_rng(31), 3, samples=300)
+    kernel = C.inverse_dynamics_kernel(robot, tmp_path)
+    first = kernel(q, dq, ddq, backend="auto")
+    np.testing.assert_array_equal(first, kernel.numpy(q, dq, ddq))
+    kernel._preparing.join()
+    assert kernel.numba_ready
+    second = kernel(q, dq, ddq, backend="auto")
+    np.testing.assert_array_equal(second, kernel.numba(q, dq, ddq))
+    assert_rel_close(second, _reference(robot, q, dq, ddq), RTOL_ROUNDING, "auto backend, numba")
+
+
+def test_auto_backend_without_numba_is_numpy(tmp_path, monkeypatch):
+    kernel = C.inverse_dynamics_kernel(ttr_robot(), tmp_path)
+    monkeypatch.setitem(sys.modules, "numba", None)
+    q, dq, ddq = _states(np.random.default_rng(32), 3, samples=20)
+    np.testing.assert_array_equal(kernel(q, dq, ddq, backend="auto"), kernel.numpy(q, dq, ddq))
+    assert kernel._preparing is None

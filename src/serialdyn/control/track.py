@@ -17,12 +17,12 @@ from pathlib import Path
 
 import numpy as np
 
-from serialdyn.control._kernel import Kernel, chain_arrays
 from serialdyn.control.controllers import Controller
 from serialdyn.control.loop import LoopInputs, MujocoPlant, Records, run_mujoco, run_rk4, run_solve_ivp
 from serialdyn.control.plant import COULOMB_SMOOTHING, Actuators, Friction, Payload, true_robot
 from serialdyn.control.scenario import DEFAULT, Direction, Integrator, Scenario
 from serialdyn.control.sensors import draw_noise
+from serialdyn.dynamics.kernel import Kernel, robot_tables
 from serialdyn.model import Robot
 
 SETTLING_BAND = 0.05
@@ -240,17 +240,21 @@ class TrackResult:
 
         return table(self)
 
-    def files(self, figures: bool = True) -> dict[str, bytes]:
-        """Everything :meth:`write` writes, in memory: ``track.csv``, ``summary.md`` and the figures."""
+    def files(self, figures: bool = True, formats: tuple[str, ...] = ("png", "svg"),
+              html: bool = False) -> dict[str, bytes]:
+        """Everything :meth:`write` writes, in memory: ``track.csv``, ``summary.md``, the figures in
+        ``formats`` and, with ``html``, the self-contained report ``report.html`` (the robot in 3D
+        along the tracked path, the plots with a time cursor) and its ``scene.json``."""
         from serialdyn.control.report import files
 
-        return files(self, figures)
+        return files(self, figures, tuple(formats), html)
 
-    def write(self, out_dir: str | Path, figures: bool = True) -> list[Path]:
+    def write(self, out_dir: str | Path, figures: bool = True, formats: tuple[str, ...] = ("png", "svg"),
+              html: bool = False) -> list[Path]:
         """Write the files into ``out_dir`` all at once (:func:`serialdyn.io.output.write_folder`)."""
         from serialdyn.io.output import write_folder
 
-        return write_folder(Path(out_dir), self.files(figures))
+        return write_folder(Path(out_dir), self.files(figures, formats, html))
 
     def plot(self) -> dict:
         """The figures as matplotlib ``Figure`` objects: ``deviation``, ``forces``, ``path``."""
@@ -372,11 +376,11 @@ def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str |
     y0 = np.concatenate([q0, motion.dq[0], u0])
 
     c = np.ascontiguousarray
-    tick = (ctrl.kind.code, chain_arrays(model), int(pt.body), c(pt.position, dtype=float), kp, kd, ki,
+    tick = (ctrl.kind.code, robot_tables(model), int(pt.body), c(pt.position, dtype=float), kp, kd, ki,
             c(acts.limit, dtype=float), c(motion.q), c(motion.dq), c(motion.ddq), c(pinv), c(real), c(normal),
             c(binormal), c(res), c(noise.encoder), c(noise.velocity), c(noise.seam), int(every), int(lag),
             float(alpha), float(gain), float(sc.correction.rate_limit))
-    plant = (chain_arrays(plant_robot), c(friction.viscous, dtype=float), c(friction.coulomb, dtype=float),
+    plant = (robot_tables(plant_robot), c(friction.viscous, dtype=float), c(friction.coulomb, dtype=float),
              COULOMB_SMOOTHING, c(acts.time_constant, dtype=float))
     fp = model.tip_point
     inputs = LoopInputs(dt, tick, plant, force, int(fp.body), c(fp.position, dtype=float), y0, n)
