@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from benchmarks import coldstart, control, long_runs, report, single_state, suite
+from benchmarks import weld as weld_bench
 from serialdyn.io.output import write_folder
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -69,6 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     result["control"] = control.run(args.quick)
     result["long_runs"] = long_runs.run(args.quick)
     result["coldstart"] = coldstart.run(args.quick)
+    result["weld"] = weld_bench.run(args.quick)
     previous = report.previous_on_other_cpu(result, recorded_runs(args.out)) if not args.quick else None
     written = write_folder(args.out, files(result, previous))
     if not args.quick and args.out.resolve() == RESULTS:
@@ -80,6 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     print(control.markdown(result["control"]))
     print(long_runs.markdown(result["long_runs"]))
     print(coldstart.markdown(result["coldstart"]))
+    print(weld_bench.markdown(result["weld"]))
     print(f"wrote {', '.join(p.name for p in written)} to {args.out} in {time.perf_counter() - start:.0f} s")
     if args.sweep:
         from benchmarks import sweep
@@ -88,7 +91,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         swept = 0
     failed = (suite.failures(result) + long_runs.failures(result["long_runs"])
-              + coldstart.failures(result["coldstart"]))
+              + coldstart.failures(result["coldstart"]) + weld_bench.failures(result["weld"]))
     for t in failed:
         print(f"target not met: {t['target']}", file=sys.stderr)
     return 1 if failed or swept else 0
