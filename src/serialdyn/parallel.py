@@ -4,11 +4,9 @@ processes."""
 from __future__ import annotations
 
 import ctypes
-import multiprocessing
 import os
 import sys
-from collections.abc import Callable, Iterable, Iterator, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
 from typing import TypeVar
@@ -47,52 +45,37 @@ def limit_threads(n: int) -> Iterator[None]:
 
 
 _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
-_KEEP_BYTES = 32 << 20
+_KEPT: list[bool] = []
 
 
 def keep_freed_memory() -> bool:
-    """Let this process reuse the memory it frees instead of returning it to the system (glibc only;
-    elsewhere nothing changes). True when the setting took.
+    """Let this process (and the processes it forks) reuse the memory it frees instead of returning
+    it to the system (glibc only; elsewhere nothing changes). True when the setting took; a second
+    call changes nothing.
 
-    Dask starts its workers with ``MALLOC_TRIM_THRESHOLD_`` set, which also pins glibc's threshold for
-    serving an allocation straight from the system at 128 KiB: every array above it is then mapped
-    and faulted in afresh, and a study that allocates the same arrays variant after variant spends as
-    much time in the kernel as in NumPy. Raising both thresholds to 32 MiB keeps such arrays on the
-    heap, at the price of holding up to that much freed memory.
+    A run in chunks, or a study, allocates the same arrays again and again. With glibc's defaults,
+    and more so under Dask's workers, which start with ``MALLOC_TRIM_THRESHOLD_`` set (this also pins
+    the threshold for serving an allocation straight from the system at 128 KiB), every such array
+    is mapped and faulted in afresh, and the page faults take as much time as the work. Arrays up to
+    64 MiB then stay on the heap, which keeps up to 512 MiB of freed memory.
+
+    Examples
+    --------
+    >>> from serialdyn.parallel import keep_freed_memory
+    >>> keep_freed_memory() == keep_freed_memory()  # before a long run in chunks
+    True
     """
+    if not _KEPT:
+        _KEPT.append(_mallopt(_M_MMAP_THRESHOLD, 64 << 20) and _mallopt(_M_TRIM_THRESHOLD, 512 << 20))
+    return _KEPT[0]
+
+
+def _mallopt(option: int, value: int) -> bool:
     if not sys.platform.startswith("linux"):
         return False
     try:
-        libc = ctypes.CDLL(None)
-        return bool(libc.mallopt(_M_MMAP_THRESHOLD, _KEEP_BYTES)) and bool(libc.mallopt(_M_TRIM_THRESHOLD, _KEEP_BYTES))
+        mallopt = ctypes.CDLL(None).mallopt
     except (OSError, AttributeError):
         return False
-
-
-def run_chunks(work: Callable[[int], None], starts: Sequence[int], threads: int) -> None:
-    """Call ``work(start)`` for every chunk, on up to ``threads`` threads (NumPy releases the GIL in
-    its ufuncs, so the chunks share the CPUs)."""
-    workers = min(threads, len(starts))
-    if workers <= 1:
-        for start in starts:
-            work(start)
-    else:
-        with ThreadPoolExecutor(workers) as pool:
-            for _ in pool.map(work, starts):
-                pass
-
-
-def forked_map(fn: Callable[[T], R], items: Iterable[T]) -> list[R]:
-    """``[fn(x) for x in items]``, in forked processes when there are several CPUs and jobs.
-
-    Forked workers inherit the modules already imported, so they start in milliseconds; ``fn`` and
-    the items must pickle. The results are the same, in the same order, either way.
-    """
-    items = list(items)
-    workers = min(cpu_count(), len(items))
-    if workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        return [fn(x) for x in items]
-    from concurrent.futures import ProcessPoolExecutor
-
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-        return list(pool.map(fn, items))
+    mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
+    return bool(mallopt(option, value))

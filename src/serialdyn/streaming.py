@@ -157,37 +157,6 @@ def ordered_map(fn: Callable[[int], R], starts: Sequence[int], threads: int | No
             yield pending.popleft().result()
 
 
-_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
-_reusing = False
-
-
-def reuse_freed_memory() -> None:
-    """Let this process (and the processes it forks) keep the memory that one chunk frees for the
-    next, instead of giving it back to the system and faulting it in again: with glibc's defaults,
-    the page faults of a long run in chunks took as much system time as the run's own work.
-    Nothing where the C library is not glibc.
-
-    Examples
-    --------
-    >>> reuse_freed_memory()  # before a long run in chunks; a second call changes nothing
-    >>> reuse_freed_memory()
-    """
-    global _reusing
-    if _reusing:
-        return
-    _reusing = True
-    import ctypes
-    import ctypes.util
-
-    try:
-        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
-        mallopt = libc.mallopt
-    except (OSError, AttributeError):
-        return
-    mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
-    mallopt(_M_TRIM_THRESHOLD, 512 << 20)
-    mallopt(_M_MMAP_THRESHOLD, 64 << 20)
-
 # -- summaries accumulated chunk by chunk ----------------------------------------------------------
 
 def linspace_chunk(start: float, stop: float, samples: int, a: int, b: int) -> np.ndarray:
@@ -453,4 +422,4 @@ def small_ratio(jacobian: np.ndarray, floor: float) -> np.ndarray:
     return ratio
 
 __all__ = ["STREAM_CHUNK", "SUM_BLOCK", "BlockSum", "EnvelopeSamples", "SingularInstants", "SingularRuns",
-           "linspace_chunk", "ordered_map", "reuse_freed_memory", "small_ratio", "stream_inverse_dynamics"]
+           "linspace_chunk", "ordered_map", "small_ratio", "stream_inverse_dynamics"]

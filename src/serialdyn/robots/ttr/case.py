@@ -29,6 +29,7 @@ from serialdyn.jacobians import SINGULAR_RTOL, Singularities, point_jacobian_0
 from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.model import Robot, joint_units
 from serialdyn.motion import Motion
+from serialdyn.parallel import keep_freed_memory
 from serialdyn.progress import bar
 from serialdyn.robots.ttr import Span, TTRParameters, ttr_closed_form_forces, ttr_motion_at, ttr_robot
 from serialdyn.robots.ttr.motion import default_samples
@@ -40,7 +41,6 @@ from serialdyn.streaming import (
     SingularRuns,
     linspace_chunk,
     ordered_map,
-    reuse_freed_memory,
     small_ratio,
 )
 
@@ -491,7 +491,7 @@ def paper_case(params: TTRParameters | None = None, span: Span | str = Span.QUAR
     key = _method(method)
     keep = n <= WHOLE_SAMPLES if keep is None else keep
     if not keep:
-        reuse_freed_memory()
+        keep_freed_memory()
     robot = ttr_robot(params)
     duration = params.T * span.fraction if n > 1 else 0.0
     forces = _forces_function(params, weaving, robot, key)
