@@ -108,11 +108,13 @@ def failures(result: dict) -> list[dict]:
 
 def markdown(result: dict) -> str:
     lines = ["## Long runs (a process each)", "",
-             "| run | wall [s] | CPU [s] | peak RSS [GiB] | load average before → after |", "|---|---|---|---|---|"]
+             "| run | wall [s] | CPU [s] | peak RSS [GiB] | table [GB] | load average before → after |",
+             "|---|---|---|---|---|---|"]
     for r in result["rows"]:
         load = f"{r['load_before'][0]:.1f} → {r['load_after'][0]:.1f}"
+        table = f"{r['table_bytes'] / 1e9:.2f}" if "table_bytes" in r else ""
         lines.append(f"| {r['what']} | {r['seconds']:.1f} | {r['cpu_s']:.1f} | {r['peak_rss_bytes'] / GIB:.2f} "
-                     f"| {load} |")
+                     f"| {table} | {load} |")
     lines += ["", "| target | value | limit | met |", "|---|---|---|---|"]
     lines += [f"| {t['target']} | {t['value']:.3g} {t['unit']} | ≤ {t['limit']:g} {t['unit']} | "
               f"{'yes' if t['met'] else 'no'} |" for t in result["targets"]]

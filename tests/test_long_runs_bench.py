@@ -15,5 +15,6 @@ def test_long_runs_record_time_memory_and_load(monkeypatch):
     assert snippet["ns_per_sample"] > 0 and len(snippet["load_before"]) == 3
     assert [t["unit"] for t in result["targets"]] == ["GiB", "GiB"] and long_runs.failures(result) == []
     assert "| serialdyn ttr --samples 2001 --format parquet |" in long_runs.markdown(result)
+    assert "table [GB]" in long_runs.markdown(result)
     result["targets"][0]["met"] = False
     assert long_runs.failures(result) == [result["targets"][0]]
