@@ -93,9 +93,17 @@ def test_a_seam_file_with_a_byte_order_mark_loads(capsys, tmp_path):
     assert status == 0
 
 
-def test_ttr_samples_beyond_memory_are_refused_at_once(capsys, tmp_path):
+def test_ttr_samples_beyond_the_disk_are_refused_at_once(capsys, tmp_path):
+    """A long case streams in bounded memory, but its table must still fit on the disk."""
     status, err = run(capsys, "ttr", "--out", tmp_path / "o", "--samples", "1000000000000")
-    assert status == 2 and "reduce --samples" in err
+    assert status == 2 and "a table of 1e+12 rows takes about 568 TB as csv" in err and "reduce --samples" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_the_ttr_table_has_the_columns_the_disk_check_counts():
+    from serialdyn.robots.ttr.case import TABLE_COLUMNS, paper_case
+
+    assert len(paper_case(samples=3).columns()) == TABLE_COLUMNS
 
 
 def test_check_memory_names_what_fits():

@@ -7,6 +7,8 @@ a MemoryError minutes later (or driving the machine into swap).
 from __future__ import annotations
 
 import os
+import shutil
+from pathlib import Path
 
 BYTES_PER_SAMPLE = 1024
 """Memory per time sample of a run beside the joints' share: times, tip path, weave, summary tables."""
@@ -14,6 +16,12 @@ BYTES_PER_SAMPLE = 1024
 BYTES_PER_SAMPLE_JOINT = 1024
 """Memory per time sample and joint: q, dq, ddq, forces, kinematics of each body, Jacobians, powers,
 the CSV text; measured about 600 B on ``serialdyn ttr`` and ``serialdyn weld`` (3 joints), doubled."""
+
+
+TABLE_BYTES_PER_VALUE = {"csv": 24, "parquet": 8, "npz": 8}
+"""Bytes per value of a written table, at most: a CSV cell of 17 significant digits, sign, exponent
+and comma (``serialdyn ttr`` measures 21 B); Parquet and npz store float64, which compression only
+makes smaller."""
 
 
 SYMBOLIC_MAX_JOINTS = 32
@@ -118,3 +126,46 @@ def check_memory(samples: int, joints: int, reduce: str, available: int | None =
         raise ResourceError(
             f"{samples:.6g} time samples need about {_size(need)} of memory, but {_size(available)} are "
             f"available; reduce {reduce} (at most about {fit:.3g} samples fit)")
+
+
+def free_disk(folder: str | Path) -> int | None:
+    """Bytes free for a file written into ``folder`` (or the nearest of its parents that exists),
+    or None where unknown.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> free = free_disk(Path(tempfile.gettempdir()) / "not" / "made" / "yet")
+    >>> free is None or free > 0
+    True
+    """
+    path = Path(folder).absolute()
+    while not path.exists() and path != path.parent:
+        path = path.parent
+    try:
+        return shutil.disk_usage(path).free
+    except OSError:
+        return None
+
+
+def check_disk(samples: int, columns: int, table_format: str, folder: str | Path, reduce: str,
+               available: int | None = None) -> None:
+    """Raise ResourceError when a table of ``samples`` rows and ``columns`` columns, written as
+    ``table_format`` (csv, parquet or npz), does not fit on the disk of ``folder``.
+
+    Examples
+    --------
+    >>> check_disk(1000, 26, "csv", ".", "--samples", available=2**30)  # 624 kB: no error
+    >>> try:
+    ...     check_disk(10**12, 26, "csv", ".", "--samples", available=2**40)
+    ... except ResourceError as exc:
+    ...     print(str(exc).split("; ")[1])
+    reduce --samples (at most about 1.76e+09 rows fit)
+    """
+    available = free_disk(folder) if available is None else available
+    row = int(columns) * TABLE_BYTES_PER_VALUE[table_format]
+    need = int(samples) * row
+    if available is not None and need > available:
+        raise ResourceError(
+            f"a table of {samples:.6g} rows takes about {_size(need)} as {table_format}, but {_size(available)} are "
+            f"free in {folder}; reduce {reduce} (at most about {max(available // row, 1):.3g} rows fit)")

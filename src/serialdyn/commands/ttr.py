@@ -13,9 +13,9 @@ from serialdyn.io.tables import FORMATS
 from serialdyn.model import joint_units
 from serialdyn.progress import waiting
 from serialdyn.report.options import add_html_argument, finish
-from serialdyn.resources import check_memory
+from serialdyn.resources import check_disk, check_memory
 from serialdyn.robots.ttr import ParameterError, Span, TTRParameters
-from serialdyn.robots.ttr.case import WHOLE_SAMPLES, paper_case
+from serialdyn.robots.ttr.case import TABLE_COLUMNS, WHOLE_SAMPLES, paper_case
 
 DEFAULT_OUT = Path("out/ttr")
 
@@ -77,6 +77,7 @@ def run(args: argparse.Namespace) -> int:
     if args.samples is not None:
         # A longer case keeps no array of every sample: its memory stops growing there.
         check_memory(min(args.samples, WHOLE_SAMPLES), 3, "--samples")
+        check_disk(args.samples, TABLE_COLUMNS, args.table_format, args.out, "--samples")
         if args.html and args.samples > WHOLE_SAMPLES:
             raise CommandError(f"--html: the report holds every sample of the table; it takes at most "
                                f"{WHOLE_SAMPLES} samples (got --samples {args.samples})")

@@ -51,6 +51,10 @@ WHOLE_SAMPLES = 200_000
 """Cases of up to this many samples keep every array (about 1 kB per sample); longer ones keep
 only their summary and reduced series, whatever N."""
 
+TABLE_COLUMNS = 26
+"""Columns of ``ttr.csv`` (:meth:`TTRCase.columns`): t, q, dq, ddq, the tip, the forces, the powers,
+the tip's velocity and acceleration, det J."""
+
 CASE_CHUNK = 32768
 """Time samples per chunk: each chunk's motion, kinematics and table rows take a few MB."""
 
@@ -182,7 +186,7 @@ class TTRCase:
                 *(f"v{x}{TIP} [m/s]" for x in "xyz"), *(f"a{x}{TIP} [m/s^2]" for x in "xyz"), "detJ [m]"]
 
     def table(self) -> np.ndarray:
-        """The rows of ``ttr.csv``, shape (N, 26), in the order of :meth:`columns` (a kept case only;
+        """The rows of ``ttr.csv``, shape (N, :data:`TABLE_COLUMNS`), in the order of :meth:`columns` (a kept case only;
         a longer one gives its rows in chunks, :meth:`table_chunks`)."""
         if not self.kept:
             raise ValueError(f"the case of {self.samples} samples keeps no arrays (more than {WHOLE_SAMPLES}); "
