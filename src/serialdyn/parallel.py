@@ -47,26 +47,40 @@ def limit_threads(n: int) -> Iterator[None]:
 
 
 _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
-_KEEP_BYTES = 32 << 20
+_KEPT: list[bool] = []
 
 
 def keep_freed_memory() -> bool:
-    """Let this process reuse the memory it frees instead of returning it to the system (glibc only;
-    elsewhere nothing changes). True when the setting took.
+    """Let this process (and the processes it forks) reuse the memory it frees instead of returning
+    it to the system (glibc only; elsewhere nothing changes). True when the setting took; a second
+    call changes nothing.
 
-    Dask starts its workers with ``MALLOC_TRIM_THRESHOLD_`` set, which also pins glibc's threshold for
-    serving an allocation straight from the system at 128 KiB: every array above it is then mapped
-    and faulted in afresh, and a study that allocates the same arrays variant after variant spends as
-    much time in the kernel as in NumPy. Raising both thresholds to 32 MiB keeps such arrays on the
-    heap, at the price of holding up to that much freed memory.
+    A run in chunks, or a study, allocates the same arrays again and again. With glibc's defaults,
+    and more so under Dask's workers, which start with ``MALLOC_TRIM_THRESHOLD_`` set (this also pins
+    the threshold for serving an allocation straight from the system at 128 KiB), every such array
+    is mapped and faulted in afresh, and the page faults take as much time as the work. Arrays up to
+    64 MiB then stay on the heap, which keeps up to 512 MiB of freed memory.
+
+    Examples
+    --------
+    >>> from serialdyn.parallel import keep_freed_memory
+    >>> keep_freed_memory() == keep_freed_memory()  # before a long run in chunks
+    True
     """
+    if not _KEPT:
+        _KEPT.append(_mallopt(_M_MMAP_THRESHOLD, 64 << 20) and _mallopt(_M_TRIM_THRESHOLD, 512 << 20))
+    return _KEPT[0]
+
+
+def _mallopt(option: int, value: int) -> bool:
     if not sys.platform.startswith("linux"):
         return False
     try:
-        libc = ctypes.CDLL(None)
-        return bool(libc.mallopt(_M_MMAP_THRESHOLD, _KEEP_BYTES)) and bool(libc.mallopt(_M_TRIM_THRESHOLD, _KEEP_BYTES))
+        mallopt = ctypes.CDLL(None).mallopt
     except (OSError, AttributeError):
         return False
+    mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
+    return bool(mallopt(option, value))
 
 
 def run_chunks(work: Callable[[int], None], starts: Sequence[int], threads: int) -> None:

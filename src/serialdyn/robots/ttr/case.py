@@ -29,6 +29,7 @@ from serialdyn.jacobians import SINGULAR_RTOL, Singularities, point_jacobian_0
 from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.model import Robot, joint_units
 from serialdyn.motion import Motion
+from serialdyn.parallel import keep_freed_memory
 from serialdyn.progress import bar
 from serialdyn.robots.ttr import Span, TTRParameters, ttr_closed_form_forces, ttr_motion_at, ttr_robot
 from serialdyn.robots.ttr.motion import default_samples
@@ -40,7 +41,6 @@ from serialdyn.streaming import (
     SingularRuns,
     linspace_chunk,
     ordered_map,
-    reuse_freed_memory,
     small_ratio,
 )
 
@@ -50,6 +50,10 @@ TIP = "G"
 WHOLE_SAMPLES = 200_000
 """Cases of up to this many samples keep every array (about 1 kB per sample); longer ones keep
 only their summary and reduced series, whatever N."""
+
+TABLE_COLUMNS = 26
+"""Columns of ``ttr.csv`` (:meth:`TTRCase.columns`): t, q, dq, ddq, the tip, the forces, the powers,
+the tip's velocity and acceleration, det J."""
 
 CASE_CHUNK = 32768
 """Time samples per chunk: each chunk's motion, kinematics and table rows take a few MB."""
@@ -182,7 +186,7 @@ class TTRCase:
                 *(f"v{x}{TIP} [m/s]" for x in "xyz"), *(f"a{x}{TIP} [m/s^2]" for x in "xyz"), "detJ [m]"]
 
     def table(self) -> np.ndarray:
-        """The rows of ``ttr.csv``, shape (N, 26), in the order of :meth:`columns` (a kept case only;
+        """The rows of ``ttr.csv``, shape (N, :data:`TABLE_COLUMNS`), in the order of :meth:`columns` (a kept case only;
         a longer one gives its rows in chunks, :meth:`table_chunks`)."""
         if not self.kept:
             raise ValueError(f"the case of {self.samples} samples keeps no arrays (more than {WHOLE_SAMPLES}); "
@@ -491,7 +495,7 @@ def paper_case(params: TTRParameters | None = None, span: Span | str = Span.QUAR
     key = _method(method)
     keep = n <= WHOLE_SAMPLES if keep is None else keep
     if not keep:
-        reuse_freed_memory()
+        keep_freed_memory()
     robot = ttr_robot(params)
     duration = params.T * span.fraction if n > 1 else 0.0
     forces = _forces_function(params, weaving, robot, key)
