@@ -42,21 +42,32 @@ def _env() -> dict[str, str]:
     return {**os.environ, "PYTHONPATH": os.pathsep.join(paths + ([extra] if extra else [])), "SERIALDYN_QUIET": "1"}
 
 
+_PEAK = """import json, resource, subprocess, sys
+status = subprocess.call(sys.argv[2:])
+usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+with open(sys.argv[1], "w") as fh:
+    json.dump({"maxrss_kib": usage.ru_maxrss, "cpu_s": usage.ru_utime + usage.ru_stime}, fh)
+sys.exit(status)
+"""
+"""Runs the command as a child of a small process: a child forked straight from a large one (a test
+session) counts the parent's pages in its peak resident set until it runs the command."""
+
+
 def timed(command: list[str]) -> dict:
-    """Wall time, peak resident set (the process and its children) and output of ``command``."""
+    """Wall time, peak resident set (the largest of the process and its children) and output of
+    ``command``."""
     load = os.getloadavg()
-    start = time.perf_counter()
-    proc = subprocess.Popen(command, cwd=REPO, env=_env(), stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    _, status, usage = os.wait4(proc.pid, 0)
-    seconds = time.perf_counter() - start
-    out, err = proc.stdout.read().decode(), proc.stderr.read().decode()
-    proc.stdout.close()
-    proc.stderr.close()
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    if proc.returncode != 0:
-        raise RuntimeError(f"{' '.join(command)} failed ({proc.returncode}):\n{err}")
-    # ru_maxrss of wait4 is the largest resident set of the process or of a child it waited for.
-    return {"seconds": seconds, "peak_rss_bytes": usage.ru_maxrss * 1024, "cpu_s": usage.ru_utime + usage.ru_stime,
+    with tempfile.TemporaryDirectory() as tmp:
+        report = Path(tmp) / "usage.json"
+        start = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-c", _PEAK, str(report), *command], cwd=REPO, env=_env(),
+                              capture_output=True, text=True)
+        seconds = time.perf_counter() - start
+        if proc.returncode != 0:
+            raise RuntimeError(f"{' '.join(command)} failed ({proc.returncode}):\n{proc.stderr}")
+        usage = json.loads(report.read_text())
+    out = proc.stdout
+    return {"seconds": seconds, "peak_rss_bytes": usage["maxrss_kib"] * 1024, "cpu_s": usage["cpu_s"],
             "load_before": load, "load_after": os.getloadavg(), "stdout": out}
 
 

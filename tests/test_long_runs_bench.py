@@ -18,3 +18,14 @@ def test_long_runs_record_time_memory_and_load(monkeypatch):
     assert "table [GB]" in long_runs.markdown(result)
     result["targets"][0]["met"] = False
     assert long_runs.failures(result) == [result["targets"][0]]
+
+
+def test_the_peak_resident_set_is_the_command_s_not_the_caller_s():
+    """A caller holding 1 GiB (a long test session) does not lend it to the command it measures."""
+    import sys
+
+    import numpy as np
+
+    ballast = np.ones(long_runs.GIB // 8)
+    row = long_runs.timed([sys.executable, "-c", "pass"])
+    assert ballast[-1] == 1.0 and row["peak_rss_bytes"] < long_runs.GIB / 8
