@@ -14,9 +14,8 @@ import sys
 import time
 from pathlib import Path
 
-from benchmarks import coldstart, control, loaders, long_runs, report, single_state, suite
+from benchmarks import coldstart, control, loaders, long_runs, report, single_state, suite, write_results
 from benchmarks import weld as weld_bench
-from serialdyn.io.output import write_folder
 
 RESULTS = Path(__file__).resolve().parent / "results"
 README = RESULTS.parent / "README.md"
@@ -73,11 +72,11 @@ def main(argv: list[str] | None = None) -> int:
     result["weld"] = weld_bench.run(args.quick)
     result["loaders"] = loaders.run(args.quick)
     previous = report.previous_on_other_cpu(result, recorded_runs(args.out)) if not args.quick else None
-    written = write_folder(args.out, files(result, previous))
+    written = write_results(args.out, files(result, previous))
     if not args.quick and args.out.resolve() == RESULTS:
         text = readme_with(report.markdown(result, "benchmarks/results/cost_growth.png", previous),
                            README.read_text())
-        written += write_folder(README.parent, {README.name: text.encode()})
+        written += write_results(README.parent, {README.name: text.encode()})
     print(report.markdown(result))
     print(single_state.markdown(result["single_state"]))
     print(control.markdown(result["control"]))

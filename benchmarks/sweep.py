@@ -29,8 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks import models
-from serialdyn.io.output import write_folder
+from benchmarks import models, write_results
 from serialdyn.parallel import cpu_count, limit_threads
 
 REPO = Path(__file__).resolve().parents[1]
@@ -271,9 +270,9 @@ def main(argv: list[str] | None = None) -> int:
     result = run(args.quick)
     text = markdown(result)
     stem = "sweep_quick" if args.quick else "sweep"
-    write_folder(args.out, {f"{stem}.json": json.dumps(result, indent=1).encode(), f"{stem}.md": text.encode()})
+    write_results(args.out, {f"{stem}.json": json.dumps(result, indent=1).encode(), f"{stem}.md": text.encode()})
     if not args.quick and args.out.resolve() == RESULTS:
-        write_folder(README.parent, {README.name: readme_with(text, README.read_text()).encode()})
+        write_results(README.parent, {README.name: readme_with(text, README.read_text()).encode()})
     print(text)
     missed = [c["case"] for c in result["cases"] for r in c["runs"]
               if r["workers"] == 2 and r["speedup"] < GOAL_SPEEDUP]

@@ -140,3 +140,16 @@ def test_readme_section_is_replaced():
     readme = f"# B\n\nintro\n\n{run.BEGIN}\nold\n{run.END}\n\nafter\n"
     assert run.readme_with("new table", readme) == f"# B\n\nintro\n\n{run.BEGIN}\nnew table\n{run.END}\n\nafter\n"
     assert run.BEGIN in run.README.read_text() and run.END in run.README.read_text()
+
+
+def test_results_are_written_file_by_file_beside_the_others(tmp_path):
+    """The results folder holds every benchmark's files and the recorded runs; the README's folder
+    holds the sources: writing one benchmark's files leaves the rest in place."""
+    from benchmarks import write_results
+
+    (tmp_path / "bench-20260101T000000.json").write_text("{}")
+    (tmp_path / "sweep.md").write_text("old")
+    written = write_results(tmp_path, {"sweep.md": b"new", "sweep.json": b"{}"})
+    assert [p.name for p in written] == ["sweep.md", "sweep.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bench-20260101T000000.json", "sweep.json", "sweep.md"]
+    assert (tmp_path / "sweep.md").read_text() == "new"
