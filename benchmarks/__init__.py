@@ -4,6 +4,7 @@ Run ``python -m benchmarks.run`` (``make bench``) or ``python -m benchmarks.run 
 (``make bench-quick``); see ``benchmarks/README.md``.
 """
 
+import sys
 from pathlib import Path
 
 
@@ -17,3 +18,13 @@ def write_results(folder: Path, files: dict[str, bytes]) -> list[Path]:
     for path, content in zip(paths, files.values(), strict=True):
         write_file(path, content)
     return paths
+
+
+def exit_status(report: str, failed: list[dict], end: str = "\n") -> int:
+    """Print a benchmark's ``report`` and, on stderr, each target it ``failed``; its exit status
+    (1 when a target failed)."""
+    print(report, end=end)
+    for t in failed:
+        value = f": {t['value']:.3g} (limit {t['limit']:g})" if "value" in t and "limit" in t else ""
+        print(f"target not met: {t['target']}{value}", file=sys.stderr)
+    return 1 if failed else 0

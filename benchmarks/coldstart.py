@@ -23,6 +23,8 @@ import sys
 import tempfile
 import time
 
+from benchmarks import exit_status
+
 TARGETS = {"generation_s": 1.5, "first_call_s": 0.2, "rel_diff": 1e-10}
 """Issue 13's cold start: a 6-joint kernel generated in 1.5 s on a cold cache, a process's first
 call of a cached kernel in 0.2 s; forces as the recursion's to 1e-10 relative."""
@@ -204,11 +206,7 @@ def main(argv: list[str] | None = None) -> int:
         print(json.dumps(child(*args.child)))
         return 0
     result = run(args.quick)
-    print(markdown(result))
-    failed = failures(result)
-    for t in failed:
-        print(f"target not met: {t['target']}", file=sys.stderr)
-    return 1 if failed else 0
+    return exit_status(markdown(result), failures(result))
 
 
 if __name__ == "__main__":

@@ -18,6 +18,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from benchmarks import exit_status
+
 GIB = 1024**3
 REPO = Path(__file__).resolve().parents[1]
 
@@ -137,10 +139,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="smaller runs; peak memory only")
     args = parser.parse_args(argv)
     result = run(args.quick)
-    print(markdown(result))
-    for t in failures(result):
-        print(f"target not met: {t['target']}", file=sys.stderr)
-    return 1 if failures(result) else 0
+    return exit_status(markdown(result), failures(result))
 
 
 if __name__ == "__main__":

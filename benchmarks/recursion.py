@@ -14,7 +14,7 @@ import dataclasses
 import os
 import sys
 
-from benchmarks import suite
+from benchmarks import exit_status, suite
 
 
 def run(quick: bool = False) -> dict:
@@ -74,11 +74,7 @@ def markdown(result: dict) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     result = run(quick="--quick" in (argv if argv is not None else sys.argv[1:]))
-    print(markdown(result), end="")
-    failed = [t for t in targets(result) if t["checked"] and not t["met"]]
-    for t in failed:
-        print(f"target not met: {t['target']}", file=sys.stderr)
-    return 1 if failed else 0
+    return exit_status(markdown(result), [t for t in targets(result) if t["checked"] and not t["met"]], end="")
 
 
 if __name__ == "__main__":

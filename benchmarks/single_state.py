@@ -17,7 +17,7 @@ import timeit
 
 import numpy as np
 
-from benchmarks import models
+from benchmarks import exit_status, models
 from serialdyn.dynamics import inverse_dynamics
 from serialdyn.robots.ttr import ttr_robot
 
@@ -87,11 +87,7 @@ def main(argv: list[str] | None = None) -> int:
     quick = "--quick" in (argv if argv is not None else sys.argv[1:])
     rows = run(quick=quick)
     print(f"load average {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
-    print(markdown(rows), end="")
-    failed = [t for t in targets(rows, quick) if t["checked"] and not t["met"]]
-    for t in failed:
-        print(f"target not met: {t['target']}: {t['value']:.3g} (limit {t['limit']:g})", file=sys.stderr)
-    return 1 if failed else 0
+    return exit_status(markdown(rows), [t for t in targets(rows, quick) if t["checked"] and not t["met"]], end="")
 
 
 if __name__ == "__main__":

@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks import exit_status
+
 REPO = Path(__file__).resolve().parents[1]
 SEAM = REPO / "examples" / "seams" / "line_zigzag.toml"
 LINE = ("start = [0.60, 0.03, 0.22]", "end = [0.60, 0.19, 0.22]")
@@ -166,11 +168,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="one run of each (targets reported, not checked)")
     args = parser.parse_args(argv)
     result = run(args.quick)
-    print(markdown(result))
-    failed = failures(result)
-    for t in failed:
-        print(f"target not met: {t['target']}", file=sys.stderr)
-    return 1 if failed else 0
+    return exit_status(markdown(result), failures(result))
 
 
 if __name__ == "__main__":
