@@ -21,7 +21,7 @@ import numpy as np
 from serialdyn.control.controllers import Controller, ControllerKind, SeamCorrection
 from serialdyn.control.plant import Actuators, Friction, Mismatch
 from serialdyn.control.sensors import Encoders, SeamSensor
-from serialdyn.io._toml import Document, Table, choice, number, parse_toml, vec3
+from serialdyn.io._toml import Document, Table, choice, number, read_toml, vec3
 from serialdyn.io.errors import DescriptionError
 
 
@@ -391,11 +391,4 @@ def load_scenario(path: str | Path, base: Scenario = DEFAULT) -> Scenario:
     if found is None:
         raise DescriptionError(f"no such file and no scenario of that name; scenarios: "
                                f"{', '.join(data.names('scenarios'))}", file=path)
-    path = found
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise DescriptionError("no such file", file=path) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DescriptionError(f"cannot read the file ({exc})", file=path) from None
-    return parse_scenario(parse_toml(text, path), base)
+    return parse_scenario(read_toml(found), base)
