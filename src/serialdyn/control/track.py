@@ -194,7 +194,9 @@ class TrackResult:
         sc = self.scenario
         if not sc.correction.on:
             return None
-        every, lag = sc.seam_sensor.ticks(1.0 / self.dt)
+        # The sensor's ticks as the loop counted them: from the nominal rate, which the period of a
+        # weld that is not a whole number of nominal periods long departs from by a fraction of one.
+        every, lag = sc.seam_sensor.ticks(sc.controller.rate)
         ts = every * self.dt
         alpha = ts / (sc.seam_sensor.filter + ts)
         gain = 1.0 / sc.correction.time_constant
