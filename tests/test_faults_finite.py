@@ -9,6 +9,8 @@ import sys
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from serialdyn.dynamics import METHODS, Method
 from serialdyn.finite import NonFiniteError, Source, guard
@@ -89,3 +91,75 @@ def test_finite_results_pass_without_building_the_sources():
         raise AssertionError("sources are built only for a message")
 
     guard(np.zeros((3, 2)), "v", sources=never)
+
+
+@pytest.fixture(scope="module")
+def heavy(tmp_path_factory):
+    path = tmp_path_factory.mktemp("heavy") / "heavy.urdf"
+    path.write_text(HEAVY)
+    return load_robot(path)
+
+
+def _backends() -> list[str]:
+    from serialdyn.codegen import _numba_installed
+
+    return ["numpy", "numba"] if _numba_installed() else ["numpy"]
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning",
+                            "ignore:invalid value encountered:RuntimeWarning")
+@pytest.mark.parametrize("backend", _backends())
+def test_the_generated_kernel_names_the_inputs_of_an_overflowing_force(heavy, backend):
+    """The planted case of the recursion's test above, through the generated closed form, with an
+    acceleration of 1e305 rad/s^2 (its folded constants, mass times lever, keep 1e300 finite)."""
+    from serialdyn.codegen import generated_inverse_dynamics
+
+    motion = Motion([0.0, 0.1], [[0.0] * 3] * 2, [[0.0] * 3] * 2, [[0.0] * 3, [0.0, 1e305, 0.0]])
+    with pytest.raises(NonFiniteError) as info:
+        generated_inverse_dynamics(heavy, motion, backend=backend)
+    err = info.value
+    assert str(err).startswith("c3: generated force: non-finite value for joint 'j")
+    assert (err.sample, err.t) == (1, 0.1)
+    assert err.culprits[0] == "ddj2 = 1e+305 rad/s^2"
+    assert any(c.startswith("mass of body 'l") and c.endswith("= 1e+09 kg") for c in err.culprits)
+
+
+GENERATED_RTOL = 1e-9
+"""The closed form against the recursion, relative to a sample's largest force: rounding of two
+orders of summation over terms up to 1e9 kg times the planted value."""
+
+EXPONENTS = st.integers(min_value=0, max_value=300)
+"""Magnitudes 1e0 to 1e300 of a planted joint rate or acceleration: from harmless to overflowing."""
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning",
+                            "ignore:invalid value encountered:RuntimeWarning")
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(order=st.sampled_from([1, 2]), sample=st.integers(0, 3), joint=st.integers(0, 2), exponent=EXPONENTS,
+       sign=st.sampled_from([-1.0, 1.0]))
+def test_the_generated_kernel_returns_the_recursion_s_forces_or_names_the_planted_input(heavy, order, sample, joint,
+                                                                                       exponent, sign):
+    """One planted rate or acceleration of any magnitude: the closed form returns finite forces,
+    the recursion's wherever the recursion's are finite, or refuses at the planted sample naming the
+    planted value first; never a NaN. (Its folded constants can keep finite a force whose recursion
+    overflows, never the other way round by more than rounding.)"""
+    from serialdyn.codegen import generated_inverse_dynamics
+    from serialdyn.dynamics import virtual_powers
+
+    arrays = [np.full((4, 3), 0.1) for _ in range(3)]
+    value = sign * 10.0**exponent
+    arrays[order][sample, joint] = value
+    motion = Motion(np.arange(4) * 0.1, *arrays)
+    try:
+        forces = generated_inverse_dynamics(heavy, motion)
+    except NonFiniteError as exc:
+        assert exc.sample == sample
+        assert exc.culprits[0] == f"{'d' * order}j{joint + 1} = {value:.6g} rad/s{'^2' if order == 2 else ''}"
+        return
+    assert np.isfinite(forces.Q).all()
+    try:
+        reference = virtual_powers(heavy, motion).Q
+    except NonFiniteError:
+        return
+    scale = np.abs(reference).max(axis=1, keepdims=True)
+    assert np.all(np.abs(forces.Q - reference) <= GENERATED_RTOL * scale)

@@ -51,7 +51,7 @@ import numpy as np
 
 from serialdyn import __version__
 from serialdyn import _vec as V
-from serialdyn.dynamics.common import JointForces, Method
+from serialdyn.dynamics.common import JointForces, Method, check_finite
 from serialdyn.dynamics.virtual_powers import virtual_powers_components
 from serialdyn.io.output import write_file
 from serialdyn.kinematics import chain_state
@@ -1235,6 +1235,12 @@ def generated_inverse_dynamics(robot: Robot, motion: Motion, backend: str = "num
     JointForces
         ``Q`` of shape (N, n), in N or N m.
 
+    Raises
+    ------
+    serialdyn.finite.NonFiniteError
+        A force overflowed (finite but extreme inputs together): the message names the joint, the
+        sample and the inputs of largest magnitude there (joint rates, masses, ...).
+
     Examples
     --------
     >>> import tempfile
@@ -1254,11 +1260,9 @@ def generated_inverse_dynamics(robot: Robot, motion: Motion, backend: str = "num
     motion.require_joints(robot)
     kernel = inverse_dynamics_kernel(robot, directory)
     q = kernel(motion.q, motion.dq, motion.ddq, backend=backend)
-    bad = ~np.isfinite(q)
-    if bad.any():
-        i, j = (int(x) for x in np.argwhere(bad)[0])
-        raise FloatingPointError(f"{robot.name}: non-finite force for joint {robot.joint_names[j]!r} at sample {i} "
-                                 f"(t = {motion.t[i]!r} s) from finite inputs")
+    # The kernel's straight-line code overflows where the recursion does: the same guard names the
+    # joint, the sample and the motion values or robot constants that caused it.
+    check_finite(q, robot.joint_names, motion.t, f"{robot.name}: generated force", robot=robot, motion=motion)
     return JointForces.of(robot, motion.t, q, Method.GENERATED.value)
 
 
