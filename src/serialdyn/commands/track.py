@@ -108,6 +108,8 @@ def run(args: argparse.Namespace) -> int:
         written = write_folder(args.out, result.files(not args.no_figures, args.formats, args.html))
     except OutputError as exc:
         raise CommandError(str(exc)) from None
+    if result.unstable_design:
+        print(f"warning: {result.unstable_design} (the actuators' limits kept this run bounded)")
     settle = result.settling_time()
     print(f"deviation from the real seam: rms {result.rms_deviation * 1e3:.4g} mm, peak "
           f"{result.peak_deviation * 1e3:.4g} mm" + ("" if settle is None else f"; settles in {settle:.4g} s after "

@@ -109,14 +109,80 @@ class Controller:
     def gains(self, mass_diagonal: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(K_p, K_d, K_i)``, shapes (n,): in 1/s^2 and 1/s for computed torque, in force units
         per m or rad (and per m s or rad s) for the others; ``mass_diagonal`` (n,) is ``M^_jj``."""
-        wn, z = self.wn, self.zeta
-        m = np.asarray(mass_diagonal, dtype=float)
-        if self.kind is ControllerKind.COMPUTED_TORQUE:
-            return np.full(m.shape, wn**2), np.full(m.shape, 2 * z * wn), np.zeros(m.shape)
-        if self.kind is ControllerKind.PD_GRAVITY:
-            return m * wn**2, m * 2 * z * wn, np.zeros(m.shape)
-        wi = wn / INTEGRAL_RATIO
-        return m * (wn**2 + 2 * z * wn * wi), m * (2 * z * wn + wi), m * wn**2 * wi
+        return _gains(self.kind, self.wn, self.zeta, np.asarray(mass_diagonal, dtype=float))
+
+    def sampled_radius(self, wn: float | None = None) -> float:
+        """Spectral radius of one joint's error dynamics as sampled: a unit inertia driven by the
+        law's gains at ``wn`` (default the designed one) through a zero-order hold of one period
+        ``T``, the integral summed once per tick,
+
+        .. math::
+            e_{k+1} = e_k + T \\dot e_k - \\tfrac{T^2}{2} a_k, \\quad
+            \\dot e_{k+1} = \\dot e_k - T a_k, \\quad a_k = K_p e_k + K_d \\dot e_k + K_i z_k,
+            \\quad z_{k+1} = z_k + T e_k.
+
+        Exact for computed torque with an exact model; for the other laws, the joint alone at the
+        inertia its gains were scaled by. Below 1 the errors decay by that factor per tick (at
+        best); above 1 they grow by it: the continuous design does not survive the sampling.
+
+        Examples
+        --------
+        >>> from serialdyn.control import Controller
+        >>> round(Controller(wn=60.0).sampled_radius(), 4)  # wn T = 0.06: exp(-wn T) = 0.9418 continuous
+        0.9495
+        >>> round(Controller(wn=2000.0).sampled_radius(), 3)  # wn T = 2: errors grow 4.2-fold per tick
+        4.236
+        """
+        return float(_radii(self, np.array([self.wn if wn is None else wn]))[0])
+
+    def largest_stable_wn(self) -> float:
+        """The largest natural frequency, rad/s, below which :meth:`sampled_radius` stays under 1 at
+        this rate and damping (first crossing of 1 on a grid of 1/1000 of the rate; 0 when none is).
+
+        Examples
+        --------
+        >>> from serialdyn.control import Controller
+        >>> Controller(rate=1000.0, zeta=1.0).largest_stable_wn()  # rad/s: wn T = 1 with critical damping
+        1000.0
+        """
+        wn = np.arange(1, STABILITY_GRID + 1) * (self.rate / 1000.0)
+        unstable = np.flatnonzero(_radii(self, wn) >= 1.0 + UNSTABLE_MARGIN)
+        return float(wn[unstable[0] - 1]) if unstable.size and unstable[0] > 0 else (
+            0.0 if unstable.size else math.inf)
+
+
+def _gains(kind: ControllerKind, wn, z: float, m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The laws of the module's description, for the inertias ``m`` and natural frequencies ``wn``
+    (one, or one per entry of ``m``)."""
+    wn = np.broadcast_to(np.asarray(wn, dtype=float), m.shape)
+    if kind is ControllerKind.COMPUTED_TORQUE:
+        return wn**2, 2 * z * wn, np.zeros(m.shape)
+    if kind is ControllerKind.PD_GRAVITY:
+        return m * wn**2, m * 2 * z * wn, np.zeros(m.shape)
+    wi = wn / INTEGRAL_RATIO
+    return m * (wn**2 + 2 * z * wn * wi), m * (2 * z * wn + wi), m * wn**2 * wi
+
+
+UNSTABLE_MARGIN = 1e-9
+"""A sampled radius above 1 by more than this counts as unstable (an undamped design sits at 1)."""
+
+STABILITY_GRID = 20_000
+"""Grid points of :meth:`Controller.largest_stable_wn`, in steps of 1/1000 of the rate: up to wn T = 20."""
+
+
+def _radii(ctrl: Controller, wn: np.ndarray) -> np.ndarray:
+    """:meth:`Controller.sampled_radius` at each of the natural frequencies ``wn`` (k,)."""
+    t = ctrl.period
+    kp, kd, ki = _gains(ctrl.kind, wn, ctrl.zeta, np.ones(wn.shape))
+    half = 0.5 * t * t
+    a = np.zeros((wn.size, 3, 3))
+    a[:, 0, 0] = 1.0
+    a[:, 0, 1] = t
+    a[:, 1, :] = np.stack([-half * ki, 1.0 - half * kp, t - half * kd], axis=1)
+    a[:, 2, :] = np.stack([-t * ki, -t * kp, 1.0 - t * kd], axis=1)
+    if ctrl.kind is not ControllerKind.PID:
+        a = a[:, 1:, 1:]
+    return np.abs(np.linalg.eigvals(a)).max(axis=1)
 
 
 @dataclass(frozen=True)

@@ -69,6 +69,8 @@ def summary_markdown(r: TrackResult) -> str:
         f"- Weld: {r.seam_title}; {r.t.size} ticks over 0..{r.t[-1]:g} s",
         f"- Controller: {c.kind.value} at {c.rate:g} Hz, wn = {c.wn:g} rad/s, zeta = {c.zeta:g}, "
         f"zero-order hold",
+        *([f"- Warning: {r.unstable_design} (the actuators' limits kept this run bounded)"]
+          if r.unstable_design else []),
         "- Seam correction: " + (f"tau_c = {sc.correction.time_constant:g} s, rate limit "
                                    f"{sc.correction.rate_limit * 1e3:g} mm/s" if sc.correction.on else "off"),
         f"- Seam sensor: {sc.seam_sensor.rate:g} Hz, latency {sc.seam_sensor.latency * 1e3:g} ms, noise "

@@ -258,6 +258,13 @@ class TrackResult:
         return np.trapezoid(power, self.t, axis=0) if self.t.size > 1 else np.zeros(self.robot.n)
 
     @property
+    def unstable_design(self) -> str:
+        """Why the joint loop as designed diverges at this control rate, with the options that cure
+        it (:meth:`serialdyn.control.Controller.sampled_radius` above 1); empty for a stable design.
+        A run can still end with finite values when the actuators' limits keep the state bounded."""
+        return _unstable_design(self.scenario.controller)
+
+    @property
     def realtime_ratio(self) -> float:
         """Simulated time over the wall-clock time of the loop."""
         return float(self.t[-1] / self.elapsed) if self.elapsed > 0 else math.inf
@@ -440,10 +447,39 @@ def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str |
                     binormal, shift_times, acts, friction)
 
 
+def _unstable_design(ctrl: Controller) -> str:
+    """Why a loop of ``ctrl`` diverges when its sampled design does (:meth:`Controller.sampled_radius`
+    above 1), with the options that make it stable; empty when the design is stable."""
+    from serialdyn.control.controllers import UNSTABLE_MARGIN
+
+    radius = ctrl.sampled_radius()
+    if radius < 1.0 + UNSTABLE_MARGIN:
+        return ""
+    limit = ctrl.largest_stable_wn()
+    cure = (f"lower --wn below {limit:.4g} rad/s or raise --rate above {ctrl.rate * ctrl.wn / limit:.4g} Hz"
+            if limit > 0 else "raise --zeta above 0")
+    return (f"the joint loop as designed is unstable at this control rate: wn = {ctrl.wn:g} rad/s, zeta = "
+            f"{ctrl.zeta:g} at {ctrl.rate:g} Hz (wn T = {ctrl.wn / ctrl.rate:.4g}) samples into errors that grow "
+            f"{radius:.4g}-fold per tick; {cure}")
+
+
+def _divergence(p: Prepared, rec: Records, done: int, what: str) -> TrackError:
+    """The error of a run whose state blew up at tick ``done``: when, which joint reached what, and
+    the cause when it is the sampled design."""
+    q = rec.q[:done + 1]
+    finite = np.where(np.isfinite(q), np.abs(q), 0.0)
+    i, j = np.unravel_index(int(np.argmax(finite)), q.shape)
+    name = p.plant_robot.bodies[j].joint_name
+    reached = f"joint {name!r} reached {q[i, j]:.4g} at t = {p.t[i]:.6g} s"
+    cause = _unstable_design(p.scenario.controller)
+    return TrackError(f"the closed loop diverged at t = {p.t[done]:.6g} s ({reached}): "
+                      + (cause if cause else what) + "; no result was kept")
+
+
 def _result(p: Prepared, rec: Records, done: int, elapsed: float, cpu_time: float) -> TrackResult:
     if not rec.ok[0]:
-        raise TrackError(f"the plant failed at t = {p.t[done]:.6g} s (the integrator did not converge or the mass "
-                         "matrix of the true robot is singular)")
+        raise _divergence(p, rec, done, "the plant's integrator did not converge or the mass matrix of the true "
+                                        "robot became singular")
     limits = []
     for j, b in enumerate(p.plant_robot.bodies):
         low = rec.q[:, j] < b.q_min
@@ -462,6 +498,8 @@ def _result(p: Prepared, rec: Records, done: int, elapsed: float, cpu_time: floa
         guard(rec.q, "the closed loop diverged: joint value", t=p.t,
               columns=[f"joint {b.joint_name!r}" for b in p.plant_robot.bodies], sources=sources)
     except NonFiniteError as exc:
+        if _unstable_design(sc.controller):
+            raise _divergence(p, rec, exc.sample, "") from None
         raise TrackError(str(exc)) from None
     return TrackResult(
         robot=p.model, true_robot=p.plant_robot, scenario=p.scenario, seam_title=p.seam_title, point=p.point,
