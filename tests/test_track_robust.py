@@ -112,3 +112,70 @@ def test_an_unstable_design_kept_bounded_by_saturation_finishes_with_a_warning(t
     assert "- Warning: the joint loop as designed is unstable" in (out / "summary.md").read_text()
     table = np.loadtxt(out / "track.csv", delimiter=",", skiprows=1)
     assert np.isfinite(table).all()
+
+
+LONG_CHAIN_TIMEOUT_S = 600
+"""pytest-timeout of a run on a long chain: a guard against a hang on a loaded machine, not a
+timing assertion."""
+
+
+def chain_seam(robot, seconds_of_travel: float = 0.5) -> str:
+    """A short straight seam from the tip of ``robot`` at a gently bent configuration (every joint
+    at 0.3 / sqrt(n) rad), which the seam file gives as the IK's start."""
+    from serialdyn.dynamics.kernel import Kernel
+
+    q0 = np.full(robot.n, 0.3 / np.sqrt(robot.n))
+    tip = robot.tip_point
+    start = np.asarray(Kernel(robot).point_and_jacobian(q0, tip.body, tip.position)[0])
+    speed = 0.01
+    end = start + speed * seconds_of_travel * np.array([0.6, 0.8, 0.0])
+    return (f'title = "{robot.n}-joint chain"\n[seam]\ntype = "line"\nstart = {start.tolist()}\n'
+            f'end = {end.tolist()}\n[time]\nlaw = "travel"\nspeed = {speed}\nramp = "quintic"\nramp_time = 0.1\n'
+            f'[tool]\ninitial = {q0.tolist()}\n')
+
+
+@pytest.fixture(scope="module")
+def chain100(tmp_path_factory):
+    from serialdyn.io import load_robot
+    from tests.test_bad_inputs import chain_urdf
+
+    folder = tmp_path_factory.mktemp("chain100")
+    (folder / "c100.urdf").write_text(chain_urdf(100))
+    (folder / "seam.toml").write_text(chain_seam(load_robot(folder / "c100.urdf")))
+    return folder
+
+
+@pytest.mark.timeout(LONG_CHAIN_TIMEOUT_S)
+def test_track_on_a_100_joint_chain_finishes_with_its_table_summary_and_figures(chain100, tmp_path):
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "serialdyn", "track", chain100 / "c100.urdf", "--seam",
+                           chain100 / "seam.toml", "--formats", "png", "--out", out], capture_output=True, text=True,
+                          timeout=LONG_CHAIN_TIMEOUT_S)
+    assert "Traceback" not in proc.stderr and "internal error" not in proc.stderr, proc.stderr
+    assert proc.returncode == 0, proc.stderr
+    written = sorted(p.name for p in out.iterdir() if not p.name.startswith("."))
+    assert written == ["deviation.png", "forces.png", "path.png", "summary.md", "track.csv"]
+    assert "- Robot: `c100` (100 joints: j1, j2," in (out / "summary.md").read_text()
+    header = (out / "track.csv").read_text().split("\n", 1)[0].split(",")
+    assert len(header) == 1 + 9 * 100 + 2 + 12
+    assert "s of weld simulated in" in proc.stdout
+
+
+def test_the_forces_figure_of_a_long_chain_draws_the_actuators_the_loop_drove_hardest(tmp_path):
+    """20 joints: 12 panels, the actuators longest at their limit first, and the title says so."""
+    from serialdyn.figures.track import FORCE_PANELS, forces_figure, shown_actuators
+    from serialdyn.io import load_robot
+    from tests.test_bad_inputs import chain_urdf
+
+    (tmp_path / "c20.urdf").write_text(chain_urdf(20))
+    robot = load_robot(tmp_path / "c20.urdf")
+    result = track(robot, parse_weld(chain_seam(robot, 0.1), "seam.toml"), EXACT)
+    shown = shown_actuators(result)
+    assert len(shown) == FORCE_PANELS and shown == sorted(shown)
+    at_limit = result.saturated.sum(axis=0)
+    assert at_limit[shown].min() >= np.delete(at_limit, shown).max()
+    fig = forces_figure(result)
+    assert len(fig.axes) == FORCE_PANELS
+    assert [ax.get_ylabel().split(" ")[0] for ax in fig.axes] == [robot.actuator_names[j] for j in shown]
+    assert "the 12 of 20 actuators longest at their limit or furthest from the ideal (all in track.csv)" in \
+        fig.get_suptitle().replace("\n", " ")

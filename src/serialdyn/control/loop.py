@@ -19,6 +19,7 @@ import numpy as np
 from serialdyn.control.controllers import STATE_INT, control_tick
 from serialdyn.control.plant import Scratch, actuator_force, plant_rhs, rk4_period
 from serialdyn.dynamics.kernel import jit
+from serialdyn.progress import bar
 
 
 @dataclass
@@ -83,8 +84,13 @@ def _state(n: int) -> np.ndarray:
     return np.zeros(STATE_INT + n)
 
 
+TICK_CHUNK = 1000
+"""Ticks per call of the compiled loop: the progress bar moves between calls (one second of weld
+at 1 kHz; a call costs some 50 us more than its ticks)."""
+
+
 @jit
-def _run_rk4(dt, tick, plant, force, force_body, force_point, y, substeps, state,
+def _run_rk4(start, stop, dt, tick, plant, force, force_body, force_point, y, substeps, state,
              q_rec, dq_rec, u_rec, deviation, q_meas, dq_meas, q_ref, dq_ref, command, ideal, saturated, correction,
              tool, ok, tscratch, pscratch, stages):
     (kind, model, tool_body, tool_point, kp, kd, ki, limit, q_prog, dq_prog, ddq_prog, jac_pinv, target, normal,
@@ -94,7 +100,7 @@ def _run_rk4(dt, tick, plant, force, force_body, force_point, y, substeps, state
     pM, ph, pa, pr, pwork, pL, pjac, pp, prhs, pddq = pscratch
     n = q_rec.shape[1]
     ticks = q_rec.shape[0]
-    for i in range(ticks):
+    for i in range(start, stop):
         for j in range(n):
             q_rec[i, j] = y[j]
             dq_rec[i, j] = y[n + j]
@@ -114,7 +120,7 @@ def _run_rk4(dt, tick, plant, force, force_body, force_point, y, substeps, state
                           dt, substeps, stages, pM, ph, pa, pr, pwork, pL, pjac, pp, prhs, pddq):
             ok[0] = False
             return i
-    return ticks
+    return stop
 
 
 def _tick_python(i, inp: LoopInputs, y, state, rec: Records, scratch) -> None:
@@ -131,11 +137,21 @@ def run_rk4(inp: LoopInputs, ticks: int, substeps: int) -> tuple[Records, int]:
     rec = Records.empty(ticks, inp.n)
     y = inp.y0.copy()
     pscratch = Scratch(inp.n)
-    done = _run_rk4(inp.dt, inp.tick, inp.plant, inp.force, inp.force_body, inp.force_point, y, substeps,
-                    _state(inp.n), rec.q, rec.dq, rec.applied, rec.deviation, rec.q_meas, rec.dq_meas, rec.q_ref,
-                    rec.dq_ref, rec.command, rec.ideal, rec.saturated, rec.correction, rec.tool, rec.ok,
-                    _tick_scratch(inp.n), pscratch.arrays, pscratch.stages)
-    return rec, int(done)
+    state, tscratch = _state(inp.n), _tick_scratch(inp.n)
+    done = 0
+    with bar(ticks, "closed loop", unit="tick") as progress:
+        while done < ticks:
+            stop = min(done + TICK_CHUNK, ticks)
+            reached = int(_run_rk4(done, stop, inp.dt, inp.tick, inp.plant, inp.force, inp.force_body,
+                                   inp.force_point, y, substeps, state, rec.q, rec.dq, rec.applied, rec.deviation,
+                                   rec.q_meas, rec.dq_meas, rec.q_ref, rec.dq_ref, rec.command, rec.ideal,
+                                   rec.saturated, rec.correction, rec.tool, rec.ok, tscratch, pscratch.arrays,
+                                   pscratch.stages))
+            progress.update(reached - done)
+            if reached < stop:
+                return rec, reached
+            done = stop
+    return rec, ticks
 
 
 def run_solve_ivp(inp: LoopInputs, ticks: int, method: str, rtol: float, atol: float) -> tuple[Records, int]:
@@ -151,29 +167,31 @@ def run_solve_ivp(inp: LoopInputs, ticks: int, method: str, rtol: float, atol: f
     chain, viscous, coulomb, smoothing, tau = inp.plant
     singular = []
 
-    for i in range(ticks):
-        _tick_python(i, inp, y, state, rec, scratch)
-        y[2 * n:] = np.where(tau > 0, y[2 * n:], rec.command[i])
-        rec.applied[i] = y[2 * n:]
-        if i == ticks - 1:
-            break
-        command, force = rec.command[i], inp.force[i]
-        u0 = y[2 * n:].copy()
-        t0 = i * inp.dt
+    with bar(ticks, "closed loop", unit="tick") as progress:
+        for i in range(ticks):
+            progress.update()
+            _tick_python(i, inp, y, state, rec, scratch)
+            y[2 * n:] = np.where(tau > 0, y[2 * n:], rec.command[i])
+            rec.applied[i] = y[2 * n:]
+            if i == ticks - 1:
+                break
+            command, force = rec.command[i], inp.force[i]
+            u0 = y[2 * n:].copy()
+            t0 = i * inp.dt
 
-        def rhs(t, yy, command=command, force=force, u0=u0, t0=t0):
-            dy = np.empty_like(yy)
-            if not plant_rhs(chain, viscous, coulomb, smoothing, tau, command, u0, t - t0, force, inp.force_body,
-                             inp.force_point, yy, dy, *ps):
-                singular.append(t)
-            return dy
+            def rhs(t, yy, command=command, force=force, u0=u0, t0=t0):
+                dy = np.empty_like(yy)
+                if not plant_rhs(chain, viscous, coulomb, smoothing, tau, command, u0, t - t0, force,
+                                 inp.force_body, inp.force_point, yy, dy, *ps):
+                    singular.append(t)
+                return dy
 
-        sol = solve_ivp(rhs, (t0, t0 + inp.dt), y[:2 * n], method=method, rtol=rtol, atol=atol)
-        if not sol.success or singular:
-            rec.ok[0] = False
-            return rec, i
-        y[:2 * n] = sol.y[:, -1]
-        actuator_force(tau, command, u0, inp.dt, y[2 * n:])
+            sol = solve_ivp(rhs, (t0, t0 + inp.dt), y[:2 * n], method=method, rtol=rtol, atol=atol)
+            if not sol.success or singular:
+                rec.ok[0] = False
+                return rec, i
+            y[:2 * n] = sol.y[:, -1]
+            actuator_force(tau, command, u0, inp.dt, y[2 * n:])
     return rec, ticks
 
 
@@ -224,12 +242,14 @@ def run_mujoco(inp: LoopInputs, ticks: int, plant: MujocoPlant) -> tuple[Records
     plant.reset(inp.y0[:n], inp.y0[n:2 * n])
     y = np.zeros(3 * n)
     data = plant.data
-    for i in range(ticks):
-        y[:n] = data.qpos
-        y[n:2 * n] = data.qvel
-        _tick_python(i, inp, y, state, rec, scratch)
-        rec.applied[i] = rec.command[i]
-        if i < ticks - 1:
-            plant.step(rec.command[i])
+    with bar(ticks, "closed loop (MuJoCo)", unit="tick") as progress:
+        for i in range(ticks):
+            progress.update()
+            y[:n] = data.qpos
+            y[n:2 * n] = data.qvel
+            _tick_python(i, inp, y, state, rec, scratch)
+            rec.applied[i] = rec.command[i]
+            if i < ticks - 1:
+                plant.step(rec.command[i])
     return rec, ticks
 

@@ -364,12 +364,14 @@ def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str |
     """
     from serialdyn.ik import IKError
     from serialdyn.model import PointError
+    from serialdyn.progress import waiting
     from serialdyn.weld import WeldError
 
     sc = scenario
     ctrl: Controller = sc.controller
     try:
-        run = _weld(robot, seam, ctrl.rate, point)
+        with waiting(f"programming the weld at {ctrl.rate:g} Hz (inverse kinematics of every tick)"):
+            run = _weld(robot, seam, ctrl.rate, point)
     except IKError as exc:
         raise TrackError(f"the programmed seam cannot be followed: {exc}") from None
     except (WeldError, PointError) as exc:

@@ -72,14 +72,34 @@ def deviation_figure(r) -> Figure:
     return fig
 
 
+FORCE_PANELS = 12
+"""Most actuators drawn in the forces figure, one panel each: beyond it the panels would be too
+flat to read (and the figure costs its drawing time per panel). The others are in track.csv."""
+
+
+def shown_actuators(r, panels: int = FORCE_PANELS) -> list[int]:
+    """The actuators (0-based, in chain order) of the forces figure: all of them up to ``panels``,
+    else the ``panels`` that the loop drove hardest: longest at their limit first, then largest
+    peak gap between commanded and ideal force, relative to the ideal's peak."""
+    n = r.robot.n
+    if n <= panels:
+        return list(range(n))
+    gap = np.abs(r.command - r.ideal).max(axis=0)
+    scale = np.maximum(np.abs(r.ideal).max(axis=0), np.finfo(float).tiny)
+    order = np.lexsort((-gap / scale, -r.saturated.sum(axis=0)))
+    return sorted(int(j) for j in order[:panels])
+
+
 def forces_figure(r) -> Figure:
     """Each actuator's commanded force against the ideal (the model's inverse dynamics of the
-    corrected reference), saturation shaded."""
-    n = r.robot.n
+    corrected reference), saturation shaded; for more than :data:`FORCE_PANELS` actuators, those
+    of :func:`shown_actuators`, and the title says so."""
+    shown = shown_actuators(r)
+    n = len(shown)
     units = joint_units(r.robot).force
     fig = new_figure(7.5, 1.6 * n + 1.3)
     axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
-    for j, ax in enumerate(axes):
+    for row, (j, ax) in enumerate(zip(shown, axes, strict=True)):
         series(ax, r.t, r.command[:, j], color=color(0), linewidth=1.0, label="commanded")
         series(ax, r.t, r.ideal[:, j], color=color(3), linewidth=1.0, linestyle="--", label="ideal (inverse model)")
         if r.saturated[:, j].any():
@@ -88,12 +108,16 @@ def forces_figure(r) -> Figure:
             ax.fill_between(ts, 0, 1, where=sat > 0.5, color=color(1), alpha=0.25,
                             transform=ax.get_xaxis_transform(), label="saturated")
         events(ax, r.shift_times)
-        time_axis(ax, r.t, j == n - 1)
-        if j < n - 1:
+        time_axis(ax, r.t, row == n - 1)
+        if row < n - 1:
             ax.tick_params(labelbottom=False)
         ax.set_ylabel(unit_label(r.robot.actuator_names[j], units[j]), fontsize="small")
     legend_outside(axes[0])
-    case_title(fig, "Actuator forces: commanded against ideal", case_text(r))
+    case = case_text(r)
+    if n < r.robot.n:
+        case += (f"; the {n} of {r.robot.n} actuators longest at their limit or furthest from the ideal "
+                 "(all in track.csv)")
+    case_title(fig, "Actuator forces: commanded against ideal", case)
     return fig
 
 
