@@ -179,3 +179,18 @@ def test_the_forces_figure_of_a_long_chain_draws_the_actuators_the_loop_drove_ha
     assert [ax.get_ylabel().split(" ")[0] for ax in fig.axes] == [robot.actuator_names[j] for j in shown]
     assert "the 12 of 20 actuators longest at their limit or furthest from the ideal (all in track.csv)" in \
         fig.get_suptitle().replace("\n", " ")
+
+
+def test_the_report_of_a_chain_without_named_points_follows_its_tip(tmp_path):
+    """A URDF chain with no tool link: track follows the last body's origin, named "tip", and the
+    HTML report's scene finds that point again by its name."""
+    from serialdyn.io import load_robot
+    from tests.test_bad_inputs import chain_urdf
+
+    (tmp_path / "c8.urdf").write_text(chain_urdf(8))
+    robot = load_robot(tmp_path / "c8.urdf")
+    assert robot.points == () and not robot.tip
+    result = track(robot, parse_weld(chain_seam(robot, 0.1), "seam.toml"), EXACT)
+    assert result.point == "tip"
+    files = result.files(figures=False, html=True)
+    assert {"report.html", "scene.json", "track.csv", "summary.md"} <= set(files)

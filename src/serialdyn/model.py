@@ -481,6 +481,9 @@ def find_point(robot: Robot, point: BodyPoint | str | None = None) -> BodyPoint:
     m = _ORIGIN.fullmatch(str(point))
     if m and 1 <= int(m.group(1)) <= robot.n:
         return BodyPoint(str(point), int(m.group(1)) - 1, np.zeros(3))
+    if point == "tip" and not robot.tip:
+        # The name given to the default tip above: a result that records it can look it up again.
+        return find_point(robot, None)
     valid = ", ".join([*sorted(p.name for p in robot.points), f"O1..O{robot.n}"])
     raise PointError(f"robot {robot.name!r} has no point {point!r}; expected one of {valid}")
 
