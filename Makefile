@@ -9,11 +9,11 @@ $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 
-$(VENV)/.core: pyproject.toml | $(BIN)/python
+$(VENV)/.core: pyproject.toml setup.py src/serialdyn/_onestate.c | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e .
 	touch $@
 
-$(VENV)/.test: pyproject.toml | $(BIN)/python
+$(VENV)/.test: pyproject.toml setup.py src/serialdyn/_onestate.c | $(BIN)/python
 	$(BIN)/python -m pip install --quiet -e '.[test,jit]'
 	touch $(VENV)/.core $@
 
@@ -46,4 +46,4 @@ bench-quick: $(VENV)/.test
 	$(BIN)/python -m benchmarks.run --quick
 
 clean:
-	rm -rf $(VENV) out build src/*.egg-info
+	rm -rf $(VENV) out build src/*.egg-info src/serialdyn/*.so

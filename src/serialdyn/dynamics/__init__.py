@@ -17,9 +17,9 @@ import numpy as np
 from serialdyn.dynamics.common import JointForces, Method
 from serialdyn.dynamics.compiled import available as compiled_available
 from serialdyn.dynamics.newton_euler import newton_euler
+from serialdyn.dynamics.single import ONE_STATE, inverse_dynamics_at, jacobian, tip_pose
 from serialdyn.dynamics.single import bias_forces_at as bias_forces
 from serialdyn.dynamics.single import forward_dynamics_at as forward_dynamics
-from serialdyn.dynamics.single import inverse_dynamics_at, jacobian, tip_pose
 from serialdyn.dynamics.single import mass_matrix_at as mass_matrix
 from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.model import Robot
@@ -137,6 +137,13 @@ def inverse_dynamics(robot: Robot, motion, dq=None, ddq=None, method: Method | s
     >>> inverse_dynamics(robot, motion.q[0], motion.dq[0], motion.ddq[0]).shape
     (3,)
     """
+    direct = robot.__dict__.get(ONE_STATE)
+    if direct is not None:
+        # The control tick first, before any other test: one state of contiguous float64 arrays
+        # (see serialdyn.dynamics.single); None for everything else, which the code below handles.
+        out = direct(motion, dq, ddq)
+        if out is not None:
+            return out
     if type(motion) is np.ndarray or not isinstance(motion, Motion):
         if dq is None or ddq is None:
             raise TypeError("inverse_dynamics(robot, q, dq, ddq): give q, dq and ddq, or a Motion")

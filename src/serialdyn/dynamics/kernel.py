@@ -25,7 +25,9 @@ It is written twice over the same tables, for the two shapes of work:
 - one state (:func:`rnea`, :func:`inverse_dynamics_one`, :func:`mass_and_bias`): body quantities
   as scalars in registers, each body's placement computed where the forward sweep reaches it, for a
   control tick (:mod:`serialdyn.control`) and the single-state calls
-  (:mod:`serialdyn.dynamics.single`), with the mass matrix by composite bodies;
+  (:mod:`serialdyn.dynamics.single`), with the mass matrix by composite bodies; the same
+  :func:`rnea` is also compiled as a C function over raw pointers (:func:`one_state_address`),
+  which :mod:`serialdyn._onestate` calls for one state from Python;
 - many samples (:func:`forces`, :func:`forces_serial`): blocks of :data:`BLOCK` samples, each
   stage of the recursion a unit-stride loop over the block's samples, which LLVM vectorises, sine
   and cosine from :func:`serialdyn._fasttrig.sincos_in_range`. Blocks are shared among threads.
@@ -429,20 +431,56 @@ def point_and_jacobian(p, q, body, point, pos, jac, a, r, work):
 
 # -- one state from Python: one call, exact types ---------------------------------------------------
 
+@jit
+def rnea_checked(p, q, dq, ddq, out, a, r, work):
+    """:func:`rnea` of a state of lengths n; 0, or 2 when an input is not finite, 3 when a force is
+    not (the caller explains which)."""
+    n = q.shape[0]
+    for k in range(n):
+        if not (math.isfinite(q[k]) and math.isfinite(dq[k]) and math.isfinite(ddq[k])):
+            return 2
+    rnea(p, q, dq, ddq, out, a, r, work)
+    for k in range(n):
+        if not math.isfinite(out[k]):
+            return 3
+    return 0
+
+
 def _one_state(p, q, dq, ddq, out):
     """Forces ``out`` (n,) at one state; 0, or 1 when a state is not (n,), 2 when an input is not
     finite, 3 when a force is not (the caller explains which)."""
     n = joints(p)
     if q.shape[0] != n or dq.shape[0] != n or ddq.shape[0] != n or out.shape[0] != n:
         return 1
-    for k in range(n):
-        if not (math.isfinite(q[k]) and math.isfinite(dq[k]) and math.isfinite(ddq[k])):
-            return 2
-    rnea(p, q, dq, ddq, out, np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 12)))
-    for k in range(n):
-        if not math.isfinite(out[k]):
-            return 3
-    return 0
+    return rnea_checked(p, q, dq, ddq, out, np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 12)))
+
+
+def _one_state_pointers(p, q, dq, ddq, out, a, r, work, n):
+    """:func:`rnea_checked` over raw memory: tables ``p`` (3 + 26 n), ``q``, ``dq``, ``ddq``, ``out``
+    (n), scratch ``a`` (9 n), ``r`` (3 n), ``work`` (12 n), all contiguous float64."""
+    return rnea_checked(numba.carray(p, 3 + STRIDE * n), numba.carray(q, n), numba.carray(dq, n),
+                        numba.carray(ddq, n), numba.carray(out, n), numba.carray(a, (n, 3, 3)),
+                        numba.carray(r, (n, 3)), numba.carray(work, (n, 12)))
+
+
+_POINTERS = None
+"""The compiled :func:`_one_state_pointers`, kept alive for as long as its address is in use."""
+
+
+def one_state_address() -> int | None:
+    """The address of :func:`_one_state_pointers` compiled as a C function
+    ``int64 f(double *p, *q, *dq, *ddq, *out, *a, *r, *work, int64 n)``, for
+    :mod:`serialdyn._onestate`, which calls it without numba's unboxing of five arrays (the larger
+    part of a short call's cost); None where numba is absent or disabled. Compiled once per
+    machine (numba's cache), loaded on the first call in a process."""
+    global _POINTERS
+    if numba is None or numba.config.DISABLE_JIT:
+        return None
+    if _POINTERS is None:
+        pointer = numba.types.CPointer(numba.float64)
+        signature = numba.int64(pointer, pointer, pointer, pointer, pointer, pointer, pointer, pointer, numba.int64)
+        _POINTERS = numba.cfunc(signature, cache=True, error_model="numpy")(_one_state_pointers)
+    return _POINTERS.address
 
 
 if numba is not None and not numba.config.DISABLE_JIT:
@@ -451,8 +489,8 @@ if numba is not None and not numba.config.DISABLE_JIT:
                                         _VECTOR, numba.float64[::1]), cache=True, error_model="numpy")(_one_state)
     one_state = _ONE_STATE.overloads[_ONE_STATE.signatures[0]].entry_point
     """:func:`_one_state` compiled for one signature (tables, any 1-D float arrays, a contiguous
-    output), called without numba's dispatch by type, a large part of the cost of a short call. The
-    caller checks the types that signature assumes: float64 ndarrays of one dimension."""
+    output), called without numba's dispatch by type. The caller checks the types that signature
+    assumes: float64 ndarrays of one dimension."""
 else:
     one_state = _one_state
 

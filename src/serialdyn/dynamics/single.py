@@ -14,11 +14,17 @@ A state of shape ``(n,)`` gives a result without the sample axis (``Q`` of shape
 The recursion is the compiled one of :mod:`serialdyn.dynamics.kernel` (eq. 3-14 forward, eq. 21
 wrenches, eq. 20 projected from the last body inwards): one state through its scalar form, batches
 through its block form, the mass matrix by composite bodies. With numba installed (the ``jit``
-extra) one call costs less than ``pinocchio.rnea`` from Python (``benchmarks/single_state.py``):
-the robot's tables are built once and kept on the robot, and a state of float arrays goes to one
-compiled entry point with a fixed signature, which checks the lengths and finiteness itself.
-Without numba the calls run through the vectorised NumPy recursion, with the same results to
-rounding.
+extra) one call of ``inverse_dynamics(robot, q, dq, ddq)`` costs less than ``pinocchio.rnea``
+from Python (``benchmarks/single_state.py``: about 0.3 us against 0.6 us for the TTR robot,
+0.5 us against 1.0 us for UR5). The first one-state call keeps on the robot a direct call
+(:data:`ONE_STATE`, a :class:`serialdyn._onestate.OneState`, a small C extension built with the
+package): for contiguous float64 arrays of shape ``(n,)`` it checks the types in C, allocates the
+result and calls the kernel's recursion compiled as a C function (numba's argument unboxing, which
+alone cost as much as Pinocchio's whole call, is skipped). Everything else it declines, and the
+checked path here converts (lists, integers, strided arrays) or explains (shape, non-finite values)
+as for any call. Where the extension was not built (no C compiler at install), one state goes
+to the kernel's checked entry point through numba's dispatch, a few microseconds. Without numba
+the calls run through the vectorised NumPy recursion, with the same results to rounding.
 """
 
 from __future__ import annotations
@@ -27,15 +33,15 @@ import numpy as np
 
 from serialdyn.model import BodyPoint, Robot, find_point
 
-_FLOAT = np.dtype(float)
-_ARRAY = np.ndarray
-_EMPTY = np.empty
-
-_ONE = "_serialdyn_one_state"
-"""The attribute under which a robot keeps what its one-state call needs: ``(tables, n, entry point)``."""
+ONE_STATE = "_serialdyn_one_state_call"
+"""The key under which a robot keeps its direct one-state call, a :class:`serialdyn._onestate.OneState`
+(in ``robot.__dict__``; robots are frozen, so it never goes stale). Called with ``(q, dq, ddq)``, it
+returns the forces, or None for anything the checked path must convert or explain."""
 
 _KERNEL = None
 _TRIED = False
+_DIRECT = None
+""":class:`serialdyn._onestate.OneState`, or False where the extension was not built."""
 
 
 def _kernels():
@@ -67,6 +73,40 @@ def compiled() -> bool:
     True
     """
     return _kernels() is not None
+
+
+def _one_state(robot: Robot, kernel, q, dq, ddq) -> np.ndarray | None:
+    """The forces of one state converted to float (lists, integers, strides) by the kernel's entry
+    point, which checks lengths and finiteness itself; None for the checks of
+    :func:`inverse_dynamics_at` to explain. Makes the robot's direct call on its first success."""
+    q, dq, ddq = np.asarray(q, dtype=float), np.asarray(dq, dtype=float), np.asarray(ddq, dtype=float)
+    if not q.ndim == dq.ndim == ddq.ndim == 1:
+        return None
+    tables = kernel.robot_tables(robot)
+    out = np.empty(robot.n)
+    if kernel.one_state(tables, q, dq, ddq, out):
+        return None
+    if robot.__dict__.get(ONE_STATE) is None:
+        _prepare_direct(robot, kernel, tables)
+    return out
+
+
+def _prepare_direct(robot: Robot, kernel, tables: np.ndarray) -> None:
+    """Keep on ``robot`` its direct one-state call (:data:`ONE_STATE`), where the extension is built."""
+    global _DIRECT
+    if _DIRECT is None:
+        try:
+            from serialdyn._onestate import OneState
+        except ImportError:  # installed without a C compiler: the checked path serves every call
+            OneState = False
+        _DIRECT = OneState
+    if _DIRECT:
+        from serialdyn.progress import waiting
+
+        with waiting("loading or compiling the one-state recursion (numba; once per machine)"):
+            address = kernel.one_state_address()
+        if address is not None:
+            robot.__dict__[ONE_STATE] = _DIRECT(tables, robot.n, address)
 
 
 # -- the public calls -------------------------------------------------------------------------------
@@ -122,16 +162,18 @@ def inverse_dynamics_at(robot: Robot, q, dq, ddq) -> np.ndarray:
     The 7.5 kg the first actuator carries, accelerated at 1 m/s^2, take f10 = 7.5 N; m32 holds the
     arm against gravity.
     """
-    one = robot.__dict__.get(_ONE)
-    if (one is not None and type(q) is type(dq) is type(ddq) is _ARRAY
-            and q.dtype is dq.dtype is ddq.dtype is _FLOAT and q.ndim == dq.ndim == ddq.ndim == 1):
-        # One state of floats, the control tick: straight to the compiled entry point, which checks
-        # the lengths and finiteness itself; the checks below explain what it refused.
-        tables, n, call = one
-        out = _EMPTY(n)
-        if not call(tables, q, dq, ddq, out):
+    direct = robot.__dict__.get(ONE_STATE)
+    if direct is not None:
+        # One state of contiguous floats, the control tick: straight to the compiled recursion; the
+        # checks below explain what it declined.
+        out = direct(q, dq, ddq)
+        if out is not None:
             return out
     kernel = _kernels()
+    if kernel is not None:
+        out = _one_state(robot, kernel, q, dq, ddq)
+        if out is not None:
+            return out
     q = _state(robot, "q", q)
     dq = _state(robot, "dq", dq, q.shape)
     ddq = _state(robot, "ddq", ddq, q.shape)
@@ -140,11 +182,9 @@ def inverse_dynamics_at(robot: Robot, q, dq, ddq) -> np.ndarray:
 
         out = newton_euler_forces(robot, *_batch(q, dq, ddq))
     elif q.ndim == 1:
-        tables = kernel.robot_tables(robot)
+        # Valid inputs whose forces overflow: computed again for _finite to name the index.
         out = np.empty(robot.n)
-        kernel.one_state(tables, q, dq, ddq, out)
-        # Ready for the direct path above from now on.
-        robot.__dict__[_ONE] = (tables, robot.n, kernel.one_state)
+        kernel.one_state(kernel.robot_tables(robot), q, dq, ddq, out)
     else:
         from serialdyn.dynamics.compiled import compiled_forces
 
