@@ -133,6 +133,8 @@ def test_the_wheel_installs_into_a_fresh_venv_and_runs_from_another_directory(tm
                  "serialdyn/data/robots/ttr.toml", "serialdyn/data/scenarios/ttr_disturbed.toml",
                  "serialdyn/data/studies/ttr_weave_frequency.toml", "serialdyn/data/studies/ur5_placement.toml"):
         assert name in files, name
+    assert any(n.startswith("serialdyn/_onestate.") and n.endswith((".so", ".pyd")) for n in files), \
+        "the one-state extension is built into the wheel"
     for line in ("License-Expression: BSD-3-Clause", "Classifier: Programming Language :: Python :: 3",
                  "Provides-Extra: oracles", "Requires-Dist: pin>=3.0; extra == \"oracles\""):
         assert line in metadata, line
@@ -160,3 +162,10 @@ def test_the_wheel_installs_into_a_fresh_venv_and_runs_from_another_directory(tm
     assert "ok: all" in out
     assert "oracles run: none" in out and "pip install 'serialdyn[oracles]'" in out, out
     assert sorted(p.name for p in work.iterdir()) == ["paper", "weld"]
+
+    # Without numba (no jit extra) one state goes through the NumPy recursion; the extension loads.
+    out = _run([str(python), "-c", "import numpy as np, serialdyn._onestate; "
+                "from serialdyn.dynamics import inverse_dynamics; from serialdyn.robots import ttr_robot; "
+                "print(inverse_dynamics(ttr_robot(), np.array([0.1, 0.2, 0.3]), np.zeros(3), "
+                "np.array([1.0, 0.0, 0.0])).round(4))"], work, env)
+    assert out.strip() == "[7.5    0.     0.2187]", out
