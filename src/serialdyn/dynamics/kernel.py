@@ -38,6 +38,7 @@ The tests hold both equal to the NumPy recursion and to Pinocchio on random chai
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 
@@ -465,6 +466,7 @@ def _one_state_pointers(p, q, dq, ddq, out, a, r, work, n):
 
 _POINTERS = None
 """The compiled :func:`_one_state_pointers`, kept alive for as long as its address is in use."""
+_POINTERS_LOCK = threading.Lock()
 
 
 def one_state_address() -> int | None:
@@ -476,10 +478,14 @@ def one_state_address() -> int | None:
     global _POINTERS
     if numba is None or numba.config.DISABLE_JIT:
         return None
-    if _POINTERS is None:
-        pointer = numba.types.CPointer(numba.float64)
-        signature = numba.int64(pointer, pointer, pointer, pointer, pointer, pointer, pointer, pointer, numba.int64)
-        _POINTERS = numba.cfunc(signature, cache=True, error_model="numpy")(_one_state_pointers)
+    # Compiled once even when threads make their first calls together: a second compilation would
+    # replace, and free, the code whose address the first one handed out.
+    with _POINTERS_LOCK:
+        if _POINTERS is None:
+            pointer = numba.types.CPointer(numba.float64)
+            signature = numba.int64(pointer, pointer, pointer, pointer, pointer, pointer, pointer, pointer,
+                                    numba.int64)
+            _POINTERS = numba.cfunc(signature, cache=True, error_model="numpy")(_one_state_pointers)
     return _POINTERS.address
 
 
