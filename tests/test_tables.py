@@ -82,3 +82,44 @@ def test_bytes_are_the_file(tmp_path, fmt):
         assert data == write_table(tmp_path / f"f.{fmt}", names, cols, fmt).read_bytes()
     (tmp_path / f"g.{fmt}").write_bytes(data)
     np.testing.assert_array_equal(read_table(tmp_path / f"g.{fmt}")["q1"], cols[1])
+
+
+def test_rows_formatted_in_processes_are_the_rows_formatted_in_one(tmp_path):
+    """The forked writer hands its text back through shared slots sized by the chunks; a chunk longer
+    than a slot (the last one here) comes back whole another way, with the same bytes."""
+    import io
+
+    from serialdyn.io.tables import write_rows
+
+    names, cols = columns(5000)
+    starts = [0, 100, 200, 300, 400]
+
+    def rows(a: int):
+        b = 5000 if a == starts[-1] else a + 100
+        return [c[a:b] for c in cols]
+
+    forked, even = io.BytesIO(), io.BytesIO()
+    assert write_rows(forked, names, rows, starts, processes=2) == 5000
+    assert write_rows(even, names, lambda a: [c[a:a + 100] for c in cols], range(0, 5000, 100), processes=2) == 5000
+    assert forked.getvalue() == even.getvalue()
+    np.testing.assert_array_equal(np.loadtxt(io.BytesIO(forked.getvalue()), delimiter=",", skiprows=1),
+                                  np.column_stack(cols) + 0.0)
+
+
+@pytest.mark.parametrize("fmt", FORMATS)
+def test_a_streamed_table_goes_to_disk_while_written_and_reads_back(tmp_path, monkeypatch, fmt):
+    """Through the output folder's write-behind file (flushed every few bytes here), every format,
+    whose writers seek and tell on the file, reads back the same doubles."""
+    from serialdyn.io import output
+    from serialdyn.io.tables import write_chunks
+
+    monkeypatch.setattr(output, "WRITE_BEHIND", 4096)
+    synced = []
+    monkeypatch.setattr(output.os, "fdatasync", synced.append)
+    names, cols = columns(20000)
+    chunks = [[c[a:a + 3000] for c in cols] for a in range(0, 20000, 3000)]
+    output.write_folder(tmp_path / "out", {f"table.{fmt}": lambda fh: write_chunks(fh, names, chunks, fmt)})
+    back = read_table(tmp_path / "out" / f"table.{fmt}")
+    for name, col in zip(names, cols, strict=True):
+        np.testing.assert_array_equal(back[name], col + (0.0 if fmt == "csv" else -0.0), err_msg=name)
+    assert synced, "no data was sent to disk before the end"

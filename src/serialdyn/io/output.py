@@ -366,10 +366,68 @@ def _fsync_dir(path: Path) -> None:
             os.close(fd)
 
 
+WRITE_BEHIND = 64 << 20
+"""Bytes of a streamed file after which its data starts going to disk while the rest is written."""
+
+
+class _WriteBehind:
+    """An open binary file whose written data a thread keeps sending to disk (``fdatasync``) while
+    the writer goes on, so that the fsync before the swap finds little left to do: a kernel lets a
+    few GB of a new file wait in memory, and writes them out only then, after the computing is done.
+
+    Everything but ``write`` goes to the file itself (pyarrow and zipfile seek and tell on it)."""
+
+    def __init__(self, fh: BinaryIO) -> None:
+        import threading
+
+        self._fh = fh
+        self._unsynced = 0
+        self._requested = False
+        self._due = threading.Event()
+        self._stop = False
+        self._thread = threading.Thread(target=self._sync, name="serialdyn-write-behind", daemon=True)
+        self._thread.start()
+
+    def write(self, data) -> int:
+        count = self._fh.write(data)
+        self._unsynced += count
+        if self._unsynced >= WRITE_BEHIND:
+            self._unsynced = 0
+            self._fh.flush()
+            self._requested = True
+            self._due.set()
+        return count
+
+    def __getattr__(self, name: str):
+        return getattr(self._fh, name)
+
+    def _sync(self) -> None:
+        fd = self._fh.fileno()
+        while True:
+            self._due.wait()
+            self._due.clear()
+            if self._requested:
+                self._requested = False
+                with contextlib.suppress(OSError):
+                    os.fdatasync(fd)
+            if self._stop:
+                return
+
+    def close(self) -> None:
+        """Stop the thread (before the file's descriptor can be closed and reused)."""
+        self._stop = True
+        self._due.set()
+        self._thread.join()
+
+
 def _write(path: Path, content: bytes | Callable[[BinaryIO], object]) -> None:
     with open(path, "wb") as fh:
         if callable(content):
-            content(fh)
+            behind = _WriteBehind(fh)
+            try:
+                content(behind)
+            finally:
+                behind.close()
         else:
             fh.write(content)
         fh.flush()

@@ -25,6 +25,7 @@ chunks of a CSV in forked processes, with orjson's shortest round-trip formattin
 from __future__ import annotations
 
 import io
+import itertools
 import os
 import shutil
 from collections import deque
@@ -338,37 +339,50 @@ def write_rows(fh: BinaryIO, names: Sequence[str], rows: Callable[[int], Sequenc
                     done(len(columns[0]))
 
         return write_chunks(fh, names, computed(), fmt, units)
+    import mmap
     from concurrent.futures import ProcessPoolExecutor
 
     names = list(names)
     for name in names:
         _csv_name(name)
-    _ROWS[:] = [names, units, rows]
+    # The text comes back through memory shared with the workers, one slot per chunk in flight:
+    # through the pool's pipe it would be pickled and copied four times more.
+    longest = max((b - a for a, b in itertools.pairwise(starts)), default=0)
+    capacity = CSV_CELL_BYTES * len(names) * longest + 64
+    slots = 2 * workers + 2
+    shared = mmap.mmap(-1, capacity * slots)
+    _ROWS[:] = [names, units, rows, shared, capacity]
     fh.write((",".join(names) + "\n").encode())
     total = 0
+
+    def put(future, slot: int) -> int:
+        count, text = future.result()
+        fh.write(memoryview(shared)[slot * capacity:slot * capacity + text] if isinstance(text, int) else text)
+        if done is not None:
+            done(count)
+        return count
+
     try:
         with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
             pending: deque = deque()
-            for start in starts:
-                pending.append(pool.submit(_csv_rows, start))
+            for i, start in enumerate(starts):
+                pending.append((pool.submit(_csv_rows, start, i % slots), i % slots))
                 while len(pending) > 2 * workers:
-                    total += _put(fh, *pending.popleft().result(), done)
+                    total += put(*pending.popleft())
             while pending:
-                total += _put(fh, *pending.popleft().result(), done)
+                total += put(*pending.popleft())
     finally:
         _ROWS.clear()
+        shared.close()
     return total
 
 
-def _put(fh: BinaryIO, count: int, text: bytes, done: Callable[[int], object] | None) -> int:
-    fh.write(text)
-    if done is not None:
-        done(count)
-    return count
-
+CSV_CELL_BYTES = 25
+"""The longest cell of a CSV row as orjson formats a double, with its separator
+(``-1.2345678901234567e-308,``)."""
 
 _ROWS: list = []
-# Forked workers read the rows function from this list, inherited at the fork: it need not pickle.
+# Forked workers read the rows function and the shared slots from this list, inherited at the fork.
 
 
 def _has_orjson() -> bool:
@@ -377,17 +391,25 @@ def _has_orjson() -> bool:
     return importlib.util.find_spec("orjson") is not None
 
 
-def _csv_rows(start: int) -> tuple[int, bytes]:
+def _csv_rows(start: int, slot: int) -> tuple[int, bytes | int]:
+    """The rows from ``start`` as CSV text, put in shared slot ``slot`` (then its length is returned)
+    or, when longer than a slot, returned."""
     import orjson
 
-    names, units, rows = _ROWS
+    names, units, rows, shared, capacity = _ROWS
     arrays = _columns(names, list(rows(start)), units)
     # Adding 0.0 turns -0.0 into 0.0, which readers of the table would take for a sign.
     block = np.ascontiguousarray(np.column_stack(arrays) + 0.0)
     if not len(block):
         return 0, b""
-    text = orjson.dumps(block, option=orjson.OPT_SERIALIZE_NUMPY)
-    return len(block), text[2:-2].replace(b"],[", b"\n") + b"\n"
+    text = orjson.dumps(block, option=orjson.OPT_SERIALIZE_NUMPY).replace(b"],[", b"\n")
+    size = len(text) - 3
+    if size > capacity:
+        return len(block), text[2:-2] + b"\n"
+    at = slot * capacity
+    shared[at:at + size - 1] = memoryview(text)[2:-2]
+    shared[at + size - 1] = 10
+    return len(block), size
 
 
 def _npz_chunks(fh: BinaryIO, names: list[str], chunks: Iterator[list[np.ndarray]],

@@ -17,6 +17,7 @@ import threading
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -393,6 +394,28 @@ def _ends(duration: float, samples: int, a: int, b: int) -> tuple[float, float]:
             float(linspace_chunk(0.0, duration, samples, b - 1, b)[0]))
 
 
+class _Part(NamedTuple):
+    """What a chunk adds to :class:`_Sums`, computed where the chunk is (in parallel)."""
+
+    peaks: tuple[np.ndarray, ...]
+    """Largest magnitudes (3,) of the forces, powers, differences from the closed form and closed form."""
+    square: np.ndarray
+    energy: np.ndarray
+    positive: np.ndarray
+    """The trapezoidal rule's terms (k - 1, 3) between the chunk's samples, as np.trapezoid writes them."""
+    head: tuple[np.ndarray, np.ndarray]
+    tail: tuple[np.ndarray, np.ndarray, np.ndarray]
+    """The first sample's (forces, power), the last sample's (time, forces, power)."""
+
+
+def _part(t: np.ndarray, Q: np.ndarray, power: np.ndarray, closed: np.ndarray) -> _Part:
+    peaks = tuple(np.abs(x).max(axis=0) for x in (Q, power, Q - closed, closed))
+    d = np.diff(t)[:, None]
+    pos = np.maximum(power, 0.0)
+    return _Part(peaks, d * (Q[1:] ** 2 + Q[:-1] ** 2) / 2.0, d * (power[1:] + power[:-1]) / 2.0,
+                 d * (pos[1:] + pos[:-1]) / 2.0, (Q[0], power[0]), (t[-1], Q[-1], power[-1]))
+
+
 class _Sums:
     """The summary of a case gathered chunk by chunk (the same to the bit for any chunking)."""
 
@@ -405,25 +428,26 @@ class _Sums:
         self._last: tuple | None = None
         self.first: np.ndarray | None = None
 
-    def add(self, t: np.ndarray, Q: np.ndarray, power: np.ndarray, closed: np.ndarray, ratio: np.ndarray) -> None:
-        np.maximum(self.peak, np.abs(Q).max(axis=0), out=self.peak)
-        np.maximum(self.peak_power, np.abs(power).max(axis=0), out=self.peak_power)
-        np.maximum(self.error, np.abs(Q - closed).max(axis=0), out=self.error)
-        np.maximum(self.scale, np.abs(closed).max(axis=0), out=self.scale)
+    def add(self, t: np.ndarray, Q: np.ndarray, ratio: np.ndarray, part: _Part) -> None:
+        """Take in a chunk: its times, forces and singular ratio, and the :func:`_part` of its sums."""
+        for total, peak in zip((self.peak, self.peak_power, self.error, self.scale), part.peaks, strict=True):
+            np.maximum(total, peak, out=total)
         self.curves.add(t, Q)
         self.runs.add(t, ratio)
         if self.first is None:
             self.first = Q[0].copy()
-        # The trapezoidal rule's terms, as np.trapezoid writes them, the previous chunk's last sample first.
-        tt, qq, pp = t, Q, power
         if self._last is not None:
-            tt, qq, pp = np.r_[self._last[0], t], np.vstack([self._last[1], Q]), np.vstack([self._last[2], power])
-        self._last = (t[-1:], Q[-1:], power[-1:])
-        d = np.diff(tt)[:, None]
-        self.square.add(d * (qq[1:] ** 2 + qq[:-1] ** 2) / 2.0)
-        self.energy.add(d * (pp[1:] + pp[:-1]) / 2.0)
-        pos = np.maximum(pp, 0.0)
-        self.positive.add(d * (pos[1:] + pos[:-1]) / 2.0)
+            # The term between the previous chunk's last sample and this chunk's first.
+            t0, q0, p0 = self._last
+            d = t[0] - t0
+            pos0, pos1 = np.maximum(p0, 0.0), np.maximum(part.head[1], 0.0)
+            self.square.add((d * (Q[0] ** 2 + q0 ** 2) / 2.0)[None])
+            self.energy.add((d * (part.head[1] + p0) / 2.0)[None])
+            self.positive.add((d * (pos1 + pos0) / 2.0)[None])
+        self._last = part.tail
+        self.square.add(part.square)
+        self.energy.add(part.energy)
+        self.positive.add(part.positive)
 
     def sizing(self, names: tuple[str, ...], duration: float, first: np.ndarray, power) -> ActuatorSizing:
         if duration > 0:
@@ -509,16 +533,21 @@ def paper_case(params: TTRParameters | None = None, span: Span | str = Span.QUAR
         if keep:
             sv = np.linalg.svd(jac, compute_uv=False)
             ratio = np.divide(sv[:, -1], sv[:, 0], out=np.zeros(len(t)), where=sv[:, 0] > 0)
-            return m, Q, Q * m.dq, ttr_closed_form_forces(params, m).Q, ratio, -np.linalg.det(jac)
-        # Exact below the floor, where the summary reads it (singular samples and minima under sqrt(rtol)).
-        return m, Q, Q * m.dq, ttr_closed_form_forces(params, m).Q, small_ratio(jac, floor)
+        else:
+            # Exact below the floor, where the summary reads it (singular samples and minima under sqrt(rtol)).
+            ratio = small_ratio(jac, floor)
+        power, closed = Q * m.dq, ttr_closed_form_forces(params, m).Q
+        part = _part(t, Q, power, closed)
+        if keep:
+            return m, Q, ratio, part, power, closed, -np.linalg.det(jac)
+        return m, Q, ratio, part
 
     sums = _Sums(duration)
     kept: list[tuple] = []
     with bar(n, "TTR case: forces along the seam") as progress:
         for done in ordered_map(work, range(0, n, chunk), threads):
-            m, Q, power, closed, ratio = done[:5]
-            sums.add(m.t, Q, power, closed, ratio)
+            m, Q, ratio, part = done[:4]
+            sums.add(m.t, Q, ratio, part)
             if keep:
                 kept.append(done)
             progress.update(m.samples)
@@ -533,8 +562,8 @@ def paper_case(params: TTRParameters | None = None, span: Span | str = Span.QUAR
         return np.concatenate([c[k] for c in kept])
 
     motion = Motion(*(np.concatenate([getattr(c[0], x) for c in kept]) for x in ("t", "q", "dq", "ddq")))
-    ratio = whole(4)
-    return TTRCase(**common, sizing=sums.sizing(robot.actuator_names, duration, sums.first, whole(2)),
+    ratio = whole(2)
+    return TTRCase(**common, sizing=sums.sizing(robot.actuator_names, duration, sums.first, whole(4)),
                    singular=Singularities(motion.t, ratio, ratio <= SINGULAR_RTOL, SINGULAR_RTOL), motion=motion,
                    tip=point_kinematics(robot, motion, TIP), forces=JointForces.of(robot, motion.t, whole(1), key),
-                   closed_form=JointForces.of(robot, motion.t, whole(3), "closed-form"), det_j=whole(5))
+                   closed_form=JointForces.of(robot, motion.t, whole(5), "closed-form"), det_j=whole(6))
