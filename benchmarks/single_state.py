@@ -5,7 +5,8 @@ for one state beside ``pinocchio.rnea(model, data, q, v, a)``, for the TTR robot
 fails (:func:`targets`); ``benchmarks.run`` adds the table to its report and the targets to its
 own. The two calls are timed in alternation, best of several repeats each, in CPU time of the
 process (one thread each), so that other work on a shared machine falls on neither; the forces of
-both are compared on the same states.
+both are compared on the same states. The states are contiguous float64 arrays, which take the
+direct call of :mod:`serialdyn._onestate`; the table says so, or that the extension is missing.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import numpy as np
 
 from benchmarks import exit_status, models
 from serialdyn.dynamics import inverse_dynamics
+from serialdyn.dynamics.single import ONE_STATE
 from serialdyn.robots.ttr import ttr_robot
 
 AGREEMENT_RTOL = 1e-10
@@ -49,7 +51,8 @@ def measure(robot, calls: int, repeats: int, seed: int = 0) -> dict:
         for name, call in calls_of.items():
             best[name] = min(best[name], timeit.Timer(call, timer=time.process_time).timeit(number=calls) / calls)
     return {"robot": robot.name, "n": robot.n, "serialdyn_s": best["serialdyn"], "pinocchio_s": best["pinocchio"],
-            "ratio": best["serialdyn"] / best["pinocchio"], "rel_diff": rel, "agree": rel <= AGREEMENT_RTOL}
+            "ratio": best["serialdyn"] / best["pinocchio"], "rel_diff": rel, "agree": rel <= AGREEMENT_RTOL,
+            "direct": robot.__dict__.get(ONE_STATE) is not None}
 
 
 def run(quick: bool = False) -> list[dict]:
@@ -65,6 +68,10 @@ def markdown(rows: list[dict]) -> str:
     for r in rows:
         lines.append(f"| {r['robot']} | {r['n']} | {r['serialdyn_s'] * 1e6:.2f} | {r['pinocchio_s'] * 1e6:.2f} "
                      f"| {r['ratio']:.2f} | {r['rel_diff']:.1e}{'' if r['agree'] else ' (DISAGREE)'} |")
+    if all(r["direct"] for r in rows):
+        lines += ["", "Ours through the direct call of `serialdyn._onestate` (the kernel's recursion as a C function)."]
+    else:
+        lines += ["", "Ours through the checked path: `serialdyn._onestate` is not built, or numba is absent."]
     return "\n".join(lines) + "\n"
 
 

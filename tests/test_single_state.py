@@ -169,6 +169,7 @@ def test_the_benchmark_of_one_call_compares_agreeing_forces():
     assert [r["robot"] for r in rows] == ["ttr", "ur5"]
     assert all(r["agree"] and r["serialdyn_s"] > 0 and r["pinocchio_s"] > 0 for r in rows)
     assert "| ttr | 3 |" in single_state.markdown(rows)
+    assert all(r["direct"] for r in rows), "the benchmark times the direct call"
 
 
 def test_strided_read_only_and_integer_states_give_the_same_forces():
