@@ -63,6 +63,9 @@ WITH_EXAMPLES = (
     "serialdyn.report.scene",
     "serialdyn.figures",
     "serialdyn.report",
+    "serialdyn.dynamics.compiled",
+    "serialdyn.finite",
+    "serialdyn.weld.spin",
 )
 
 # Packages the reference documents through their package page, and private or internal parts.

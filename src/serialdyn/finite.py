@@ -39,6 +39,12 @@ class Source:
         SI unit of the values (``kg``, ``rad/s``).
     where : str
         Where it was given (``robot.urdf``, ``--speed``), or ``""``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> Source("dphi32", np.array([0.5, 2.0]), "rad/s").at(1)
+    2.0
     """
 
     name: str
@@ -66,6 +72,15 @@ class NonFiniteError(FloatingPointError):
         The entry (``joint 'lambda10'``), or ``""``.
     culprits : tuple of str
         The largest inputs at that sample, as the message names them.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> try:
+    ...     guard(np.array([[np.nan]]), "force", columns=["joint 'j1'"])
+    ... except NonFiniteError as exc:
+    ...     print(exc.located("motion.csv:2"))
+    motion.csv:2: force: non-finite value for joint 'j1' (nan) at sample 0, computed from finite inputs
     """
 
     def __init__(self, message: str, *, quantity: str, sample: int, t: float | None, column: str,
@@ -150,7 +165,13 @@ def _describe(source: Source, sample: int) -> str:
 
 def robot_sources(robot) -> list[Source]:
     """The constants of ``robot`` that scale its dynamics: each body's mass, largest offset and
-    centre-of-mass distance, largest inertia entry, and gravity."""
+    centre-of-mass distance, largest inertia entry, and gravity.
+
+    Examples
+    --------
+    >>> from serialdyn.robots import ttr_robot
+    >>> [s.name for s in robot_sources(ttr_robot())][:3]
+    ['gravity', "mass of body 'bar'", "offset of body 'bar'"]"""
     out = [Source("gravity", np.array(float(np.abs(robot.gravity).max())), "m/s^2")]
     for b in robot.bodies:
         what = f"body {b.name!r}"
@@ -162,7 +183,13 @@ def robot_sources(robot) -> list[Source]:
 
 
 def motion_sources(robot, motion) -> list[Source]:
-    """The joint values, rates and accelerations of ``motion`` by the robot's joint names."""
+    """The joint values, rates and accelerations of ``motion`` by the robot's joint names.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> [(s.name, s.unit) for s in motion_sources(ttr_robot(), ttr_motion(samples=3))][::3]
+    [('lambda10', 'm'), ('dlambda10', 'm/s'), ('ddlambda10', 'm/s^2')]"""
     from serialdyn.model import joint_units
 
     units = joint_units(robot)
@@ -174,5 +201,12 @@ def motion_sources(robot, motion) -> list[Source]:
 
 
 def dynamics_sources(robot, motion) -> Callable[[], list[Source]]:
-    """The inputs of a dynamics result along ``motion``: the motion and the robot's constants."""
+    """The inputs of a dynamics result along ``motion``: the motion and the robot's constants.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> sources = dynamics_sources(ttr_robot(), ttr_motion(samples=3))  # called only on a failure
+    >>> len(sources())
+    22"""
     return lambda: motion_sources(robot, motion) + robot_sources(robot)

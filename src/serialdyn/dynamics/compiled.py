@@ -28,7 +28,13 @@ from serialdyn.progress import waiting
 
 
 class JitUnavailableError(ImportError):
-    """The compiled recursion was asked for but numba (the ``jit`` extra) is not installed."""
+    """The compiled recursion was asked for but numba (the ``jit`` extra) is not installed.
+
+    Examples
+    --------
+    >>> issubclass(JitUnavailableError, ImportError)  # so ``except ImportError`` catches it
+    True
+    """
 
 
 def _kernel():
@@ -44,7 +50,13 @@ def _kernel():
 
 
 def available() -> bool:
-    """Whether numba is installed, so that :func:`compiled_inverse_dynamics` can run."""
+    """Whether numba is installed, so that :func:`compiled_inverse_dynamics` can run.
+
+    Examples
+    --------
+    >>> isinstance(available(), bool)
+    True
+    """
     import importlib.util
 
     return importlib.util.find_spec("numba") is not None
@@ -57,6 +69,15 @@ def compiled_forces(robot: Robot, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray
     ``threads`` defaults to the CPUs available to the process. With one thread (or one block of
     samples) the kernel runs on the calling thread without holding the GIL, so that threads of the
     caller's own can share chunks of a long motion (see :mod:`serialdyn.streaming`).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.robots import ttr_robot
+    >>> q = np.array([[0.1, 0.2, 0.3]])
+    >>> Q = compiled_forces(ttr_robot(), q, np.zeros((1, 3)), np.zeros((1, 3)))  # holding the arm at rest
+    >>> Q.shape, round(float(Q[0, 2]), 4)
+    ((1, 3), 0.3261)
     """
     kernel = _kernel()
     if threads is not None and threads < 1:
@@ -110,6 +131,15 @@ def compiled_inverse_dynamics(robot: Robot, motion: Motion, threads: int | None 
     ------
     JitUnavailableError
         Without numba (the ``jit`` extra).
+
+    Examples
+    --------
+    >>> from serialdyn.dynamics import virtual_powers
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> robot, motion = ttr_robot(), ttr_motion(samples=101)
+    >>> forces = compiled_inverse_dynamics(robot, motion)
+    >>> forces.method, bool(abs(forces.Q - virtual_powers(robot, motion).Q).max() < 1e-12)
+    ('compiled', True)
     """
     motion.require_joints(robot)
     out = compiled_forces(robot, motion.q, motion.dq, motion.ddq, threads)

@@ -90,14 +90,49 @@ def _basis(knots: np.ndarray, s: np.ndarray) -> np.ndarray:
 
 
 def spin_law(robot: Robot, point: BodyPoint, torch: Torch, path_at, duration: float, initial=None,
-             seam=None) -> SpinChoice:
+             seam=None, *, samples: int = SPIN_SAMPLES, iterations: int = SPIN_ITERATIONS) -> SpinChoice:
     """Choose the spin ``gamma(s)`` of ``torch`` along a weld.
 
-    ``path_at(times)`` gives the weld's :class:`~serialdyn.motion.weaving.WeldPath` at any times, over
-    ``0..duration`` s; ``seam`` is its seam; ``point`` the tool point (on the body that carries the
-    torch); ``initial`` the joint values where the search for the first sample starts.
+    Parameters
+    ----------
+    robot : Robot
+    point : BodyPoint
+        The tool point, on the body that carries the torch.
+    torch : Torch
+        Its work and travel angle laws; its own rotation law is where the search starts.
+    path_at : callable
+        ``path_at(times)`` the weld's :class:`~serialdyn.motion.weaving.WeldPath` at times (N,) in
+        ``0..duration`` s.
+    duration : float
+        Of the weld, s.
+    initial : array_like, shape (n,), optional
+        Joint values (m or rad) where the search for the first sample starts.
+    seam : Seam
+        The seam of ``path_at``.
+    samples, iterations : int
+        Samples of the weld over which the mean cost is taken (:data:`SPIN_SAMPLES`), and the most
+        gradient steps (:data:`SPIN_ITERATIONS`).
+
+    Returns
+    -------
+    SpinChoice
+        The law through :data:`SPIN_KNOTS` knots (rad, by arc length along the seam in m), the mean
+        cost and the smallest singular-value ratio before and after.
+
+    Examples
+    --------
+    The bent torch of ``arc_torch_5axis.toml`` on a UR5, the cost taken over 21 samples:
+
+    >>> from serialdyn.io import load_robot
+    >>> from serialdyn.motion import load_weld, weld_path
+    >>> from serialdyn.weld import tool_point
+    >>> spec, robot = load_weld("arc_torch_5axis"), load_robot("ur5")
+    >>> choice = spin_law(robot, tool_point(robot, spec), spec.torch, lambda t: weld_path(spec.seam, spec.law, t),
+    ...                   spec.law.duration, spec.tool.initial, spec.seam, samples=21, iterations=2)
+    >>> choice.cost < choice.cost_start, len(choice.law.values)
+    (True, 6)
     """
-    t = np.linspace(0.0, duration, SPIN_SAMPLES)
+    t = np.linspace(0.0, duration, samples)
     path: WeldPath = path_at(t)
     s = path.travel.value
     knots = np.linspace(0.0, seam.length, SPIN_KNOTS)
@@ -118,7 +153,7 @@ def spin_law(robot: Robot, point: BodyPoint, torch: Torch, path_at, duration: fl
     q, frames, cost, solution = solve(values)
     cost_start, ratio_start = cost, float(solution.ratio.min())
     steps = 0
-    for _ in range(SPIN_ITERATIONS):
+    for _ in range(iterations):
         jac = task_jacobian(robot, point, q, solution.active, True)
         axis = frames.rotation[:, :, 2]
         twist = np.concatenate([np.zeros_like(axis), axis], axis=1)
