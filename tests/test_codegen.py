@@ -244,6 +244,96 @@ def test_auto_backend_answers_with_numpy_until_numba_is_ready(tmp_path):
 def test_auto_backend_without_numba_is_numpy(tmp_path, monkeypatch):
     kernel = C.inverse_dynamics_kernel(ttr_robot(), tmp_path)
     monkeypatch.setitem(sys.modules, "numba", None)
+    monkeypatch.setenv("CC", str(tmp_path / "no-compiler"))
     q, dq, ddq = _states(np.random.default_rng(32), 3, samples=20)
     np.testing.assert_array_equal(kernel(q, dq, ddq, backend="auto"), kernel.numpy(q, dq, ddq))
     assert kernel._preparing is None
+
+
+needs_cc = pytest.mark.skipif(__import__("serialdyn._ckernel", fromlist=["compiler"]).compiler() is None,
+                              reason="the C variant needs a C compiler (cc or gcc)")
+
+
+@needs_cc
+def test_c_kernels_match_the_recursion_on_any_threads(tmp_path):
+    """The C variant of chains of 1 (prismatic and revolute), 2 and 6 joints and of the TTR robot,
+    against the recursion; the samples shared among threads give the same bits as one thread."""
+    from serialdyn import _ckernel
+
+    rng = np.random.default_rng(8)
+    chains = [random_robot(rng, n, j) for n, j in (CHAINS[0], CHAINS[1], CHAINS[2], CHAINS[6])]
+    for robot in [ttr_robot(TTRParameters(m3=2.0)), *chains]:
+        q, dq, ddq = _states(rng, robot.n, samples=3 * _ckernel.PARALLEL_SAMPLES + 5)
+        kernel = C.inverse_dynamics_kernel(robot, tmp_path)
+        got = kernel(q, dq, ddq, backend="c")
+        assert_rel_close(got, _reference(robot, q, dq, ddq), RTOL_ROUNDING, f"C kernel {robot.name}")
+        np.testing.assert_array_equal(kernel.c(q, dq, ddq, threads=1), got)
+        assert kernel.c_path.is_file() and _ckernel.machine_tag() in kernel.c_path.name
+
+
+@needs_cc
+def test_c_kernel_of_time_matches_the_numpy_variant(tmp_path):
+    """The TTR motion of t fused with the recursion: sines, cosines and powers in C."""
+    kernel = ttr_time_kernel(TTRParameters(), True, tmp_path)
+    t = np.linspace(0.0, TTRParameters().T, 4001)
+    assert_rel_close(kernel(t, backend="c"), kernel.numpy(t), RTOL_ROUNDING, "C kernel of t")
+
+
+@needs_cc
+def test_c_kernel_loads_in_a_new_process_without_numba_or_a_compiler(tmp_path):
+    """Compiled once, the C variant is what a new process's first automatic call runs: from the
+    cache, with neither numba imported nor a compiler called (there is none on its PATH)."""
+    robot = random_robot(np.random.default_rng(22), 4)
+    q, dq, ddq = _states(np.random.default_rng(23), 4, samples=50)
+    kernel = C.inverse_dynamics_kernel(robot, tmp_path)
+    expected = kernel.c(q, dq, ddq)
+    np.save(tmp_path / "states.npy", np.stack([q, dq, ddq]))
+    script = textwrap.dedent(f"""
+        import sys
+        import numpy as np
+        from serialdyn import codegen as C
+        from tests.chains import random_robot
+        k = C.inverse_dynamics_kernel(random_robot(np.random.default_rng(22), 4), {str(tmp_path)!r})
+        k._prepare_quietly = lambda: None  # this test is about the first call alone
+        q, dq, ddq = np.load({str(tmp_path / "states.npy")!r})
+        np.save({str(tmp_path / "Q.npy")!r}, k(q, dq, ddq, backend="auto"))
+        assert k._c_fn is not None, "the automatic call did not run the C variant"
+        assert "numba" not in sys.modules and "sympy" not in sys.modules
+    """)
+    env = {**__import__("os").environ, "CC": str(tmp_path / "no-compiler")}
+    subprocess.run([sys.executable, "-c", script], check=True, timeout=120, cwd=str(Path(__file__).parents[1]), env=env)
+    np.testing.assert_array_equal(np.load(tmp_path / "Q.npy"), expected)
+
+
+@needs_cc
+def test_a_broken_c_library_is_compiled_again(tmp_path):
+    robot = ttr_robot()
+    q, dq, ddq = _states(np.random.default_rng(24), 3, samples=10)
+    kernel = C.inverse_dynamics_kernel(robot, tmp_path)
+    kernel.c_path.write_bytes(b"not a library")
+    fresh = C.inverse_dynamics_kernel(robot, tmp_path)
+    assert_rel_close(fresh.c(q, dq, ddq), _reference(robot, q, dq, ddq), RTOL_ROUNDING, "rebuilt C kernel")
+    assert fresh.reason == "C variant not cached"
+
+
+def test_c_backend_without_a_compiler_says_what_is_needed(tmp_path, monkeypatch):
+    from serialdyn._ckernel import CompilerError
+
+    monkeypatch.setenv("CC", str(tmp_path / "no-compiler"))
+    kernel = C.inverse_dynamics_kernel(ttr_robot(), tmp_path)
+    q = np.zeros((2, 3))
+    with pytest.raises(CompilerError, match="needs a C compiler"):
+        kernel(q, q, q, backend="c")
+    assert not kernel.c_path.exists()
+
+
+@needs_cc
+def test_a_compiler_failure_is_reported_with_its_message(tmp_path, monkeypatch):
+    from serialdyn import _ckernel
+
+    monkeypatch.setattr(_ckernel, "C_FLAGS", (*_ckernel.C_FLAGS, "-no-such-flag"))
+    kernel = C.inverse_dynamics_kernel(ttr_robot(), tmp_path)
+    q = np.zeros((2, 3))
+    with pytest.raises(_ckernel.CompilerError, match=r"(?s)failed on the kernel .*-no-such-flag"):
+        kernel.c(q, q, q)
+    assert not kernel.c_path.exists() and not list(tmp_path.glob(".build-*"))

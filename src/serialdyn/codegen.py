@@ -5,12 +5,15 @@ The numeric recursion of eq. (3)-(21) of the seed paper is run once on traced sc
 operation once and with constants folded, is a :class:`ScalarProgram` of scalar assignments
 (:func:`inverse_dynamics_program`). SymPy expressions become such programs too
 (:func:`scalar_program`; a motion law of t fused with the recursion in
-:func:`motion_law_program`). A program is printed twice:
+:func:`motion_law_program`). A program is printed three times:
 
 - a NumPy function, vectorised over a chunk of samples (no Python loop over samples);
 - a numba function (optional ``jit`` extra), a parallel loop over blocks of samples whose body
   is the same scalar code, with sine and cosine in pairs from :mod:`serialdyn._fasttrig` so that
-  LLVM vectorises it; compiled once and cached by numba.
+  LLVM vectorises it; compiled once and cached by numba;
+- a C function, the same loop compiled ahead of its first call by the machine's C compiler into a
+  shared library in the cache (:mod:`serialdyn._ckernel`), which a new process loads in a
+  millisecond without importing numba.
 
 Both are written to a cache directory (``$SERIALDYN_CACHE`` or ``~/.cache/serialdyn``), one file
 per kernel, named by a SHA-256 key of what the kernel computes (the robot's full numeric
@@ -21,7 +24,8 @@ regenerated.
 
 This module imports SymPy only where SymPy expressions are given: generating the kernel of a
 robot needs none, and neither does loading any kernel from the cache. numba is imported on the
-first call of a numba variant; :meth:`Kernel.auto` answers with the NumPy variant meanwhile.
+first call of a numba variant; :meth:`Kernel.auto` answers with the C variant (or the NumPy one)
+meanwhile.
 
 Operation counts: :func:`recursion_op_count` counts the operations that the numeric recursion
 performs per sample by running it once on an instrumented scalar type (exact zeros and ones are
@@ -783,6 +787,12 @@ def _read_only(a: np.ndarray) -> np.ndarray:
     return view
 
 
+def _compiler_installed() -> bool:
+    from serialdyn._ckernel import compiler
+
+    return compiler() is not None
+
+
 def _numba_installed() -> bool:
     """Whether numba can be imported, without importing it (that takes about half a second)."""
     if "numba" in sys.modules:
@@ -796,7 +806,7 @@ class Kernel:
 
     Call it with the input arrays (time first): ``kernel(q, dq, ddq)`` for inverse dynamics,
     ``kernel(t)`` for a kernel of t; it returns an array (N, outputs). ``backend`` is
-    ``"numpy"`` (default), ``"numba"`` or ``"auto"`` (see :meth:`auto`).
+    ``"numpy"`` (default), ``"numba"``, ``"c"`` or ``"auto"`` (see :meth:`auto`).
 
     Attributes
     ----------
@@ -842,6 +852,7 @@ class Kernel:
     _numpy: ModuleType | None = None
     _numba_fn: Any = None
     _numba_block: int = 0
+    _c_fn: Any = None
     _preparing: threading.Thread | None = None
 
     @property
@@ -851,6 +862,13 @@ class Kernel:
     @property
     def numba_path(self) -> Path:
         return self.directory / f"{self.name}-{self.key[:32]}-numba.py"
+
+    @property
+    def c_path(self) -> Path:
+        """The compiled C variant, for this kind of machine (:func:`serialdyn._ckernel.machine_tag`)."""
+        from serialdyn._ckernel import machine_tag
+
+        return self.directory / f"{self.name}-{self.key[:32]}-c-{machine_tag()}.so"
 
     def _load(self, path: Path, suffix: str, make: Callable[[ScalarProgram], str]):
         reason = _check_file(path, self.key)
@@ -911,6 +929,42 @@ class Kernel:
                 out[sl] = self.numpy(*[a[sl] for a in arrays])
         return out
 
+    def c(self, *arrays, threads: int | None = None) -> np.ndarray:
+        """Evaluate with the C variant, compiled ahead of the call (:mod:`serialdyn._ckernel`): loaded
+        in a millisecond from the cache, or compiled there first by the machine's C compiler; the
+        samples shared among ``threads`` threads (default: the CPUs). Returns (N, outputs).
+
+        Raises :class:`serialdyn._ckernel.CompilerError` where it must be compiled and no C
+        compiler is available."""
+        from serialdyn._ckernel import run
+
+        arrays, n = self._check(arrays)
+        out = np.empty((n, self.outputs))
+        if n:
+            if self._c_fn is None:
+                self._prepare_c()
+            run(self._c_fn, [np.ascontiguousarray(a) for a in arrays], out, threads)
+        return out
+
+    @property
+    def c_ready(self) -> bool:
+        """Whether the C variant is loaded in this process, or compiled in the cache (so that it loads at once)."""
+        return self._c_fn is not None or self.c_path.is_file()
+
+    def _prepare_c(self) -> None:
+        """Load the C variant from the cache, or compile it there first."""
+        from serialdyn import _ckernel
+
+        path = self.c_path
+        with contextlib.suppress(OSError):
+            self._c_fn = _ckernel.load(path, len(self.arguments))
+            return
+        with waiting(f"compiling the C kernel {self.name} (once per machine; cached in {self.directory})"):
+            _ckernel.build(_ckernel.c_source(self._build()), path)
+        if self.origin == "cache" and not self.reason:
+            self.reason = "C variant not cached"
+        self._c_fn = _ckernel.load(path, len(self.arguments))
+
     def _prepare_numba(self) -> None:
         """Load (or generate and compile) the numba variant and run it once on one sample: numba
         then loads its machine code from its cache, or compiles it."""
@@ -928,28 +982,45 @@ class Kernel:
         return fn is not None and bool(fn.signatures) and (self._preparing is None or not self._preparing.is_alive())
 
     def auto(self, *arrays) -> np.ndarray:
-        """Evaluate with the numba variant where it is ready in this process; otherwise, for fewer
-        than :data:`AUTO_WAIT_SAMPLES` samples, with the NumPy variant while the numba variant is
-        loaded from numba's cache (or compiled) on a background thread for the next calls. A new
-        process's first call then does not wait for numba's own start (importing numba and
-        initialising its compiler take about half a second). Without numba: the NumPy variant.
-        Both variants are the same program; their results agree to rounding."""
-        if not _numba_installed():
-            return self.numpy(*arrays)
+        """Evaluate with the fastest variant ready at once: numba's where it is loaded in this
+        process (or, from :data:`AUTO_WAIT_SAMPLES` samples on, once it is), else the compiled C
+        variant where the cache holds it for this machine, else the NumPy variant. Meanwhile a background
+        thread compiles the C variant into the cache if a C compiler is at hand, for the next
+        processes, and loads (or compiles) the numba variant for the next calls. A new process's
+        first call thus waits neither for numba's own start (importing numba and initialising its
+        compiler take about half a second) nor for a compiler. Without numba and a compiler: the
+        NumPy variant. All variants are the same program; their results agree to rounding."""
         if self.numba_ready:
             return self.numba(*arrays)
-        _, n = self._check(arrays)
-        if n >= AUTO_WAIT_SAMPLES:
-            return self.numba(*arrays)
-        if self._preparing is None:
-            self._preparing = threading.Thread(target=self._prepare_quietly, name=f"numba {self.name}", daemon=True)
+        if self._preparing is None and (_numba_installed() or _compiler_installed()):
+            self._preparing = threading.Thread(target=self._prepare_quietly, name=f"kernel {self.name}", daemon=True)
             self._preparing.start()
+        _, n = self._check(arrays)
+        if n >= AUTO_WAIT_SAMPLES and _numba_installed():
+            return self.numba(*arrays)
+        if self._c_fn is not None or (self.c_path.is_file() and self._c_loads()):
+            return self.c(*arrays)
         return self.numpy(*arrays)
 
+    def _c_loads(self) -> bool:
+        from serialdyn import _ckernel
+
+        try:
+            self._c_fn = _ckernel.load(self.c_path, len(self.arguments))
+        except OSError:
+            return False
+        return True
+
     def _prepare_quietly(self) -> None:
-        # A failure here is raised again, with its message, by the next numba() call.
-        with contextlib.suppress(Exception):
-            self._prepare_numba()
+        # A failure here is raised again, with its message, by the next c() or numba() call.
+        if _compiler_installed() and not self.c_path.is_file():
+            with contextlib.suppress(Exception):
+                from serialdyn import _ckernel
+
+                _ckernel.build(_ckernel.c_source(self._build()), self.c_path)
+        if _numba_installed():
+            with contextlib.suppress(Exception):
+                self._prepare_numba()
 
     def __call__(self, *arrays, backend: str = "numpy") -> np.ndarray:
         if backend == "numpy":
@@ -958,7 +1029,9 @@ class Kernel:
             return self.numba(*arrays)
         if backend == "auto":
             return self.auto(*arrays)
-        raise ValueError(f"unknown backend {backend!r}; expected 'numpy', 'numba' or 'auto'")
+        if backend == "c":
+            return self.c(*arrays)
+        raise ValueError(f"unknown backend {backend!r}; expected 'numpy', 'numba', 'c' or 'auto'")
 
     def _check(self, arrays) -> tuple[list[np.ndarray], int]:
         if len(arrays) != len(self.arguments):
@@ -1211,6 +1284,8 @@ def cached_inverse_dynamics_kernel(robot: Robot, backend: str = "numba",
     >>> cache.cleanup()
     """
     kernel = _invdyn_kernel(robot, directory, load=False)
+    if backend == "c":
+        return kernel if kernel.c_path.is_file() else None
     path = kernel.numba_path if backend == "numba" else kernel.numpy_path
     return kernel if _check_file(path, kernel.key) is None else None
 
@@ -1224,9 +1299,10 @@ def generated_inverse_dynamics(robot: Robot, motion: Motion, backend: str = "num
     robot : Robot
     motion : Motion
         With ``motion.n == robot.n``.
-    backend : {"numpy", "numba", "auto"}
-        ``"numba"`` needs the optional ``jit`` extra; ``"auto"`` is numba once it is loaded in this
-        process, NumPy until then (see :meth:`Kernel.auto`).
+    backend : {"numpy", "numba", "c", "auto"}
+        ``"numba"`` needs the optional ``jit`` extra, ``"c"`` a C compiler the first time on a
+        machine; ``"auto"`` is numba once it is loaded in this process, the C variant or NumPy until
+        then (see :meth:`Kernel.auto`).
     directory : path, optional
         Kernel cache (default: ``$SERIALDYN_CACHE`` or ``~/.cache/serialdyn``).
 

@@ -94,8 +94,8 @@ def recursion_tier(robot: Robot) -> Method:
 
 def auto_method(robot: Robot, samples: int) -> Method:
     """The fastest inverse-dynamics tier available for ``robot`` without waiting for code
-    generation: the generated kernel's numba variant where it is already cached (and the motion
-    has at least :data:`AUTO_GENERATED_SAMPLES` samples), else :func:`recursion_tier`.
+    generation: the generated kernel where its numba or C variant is already cached (and the
+    motion has at least :data:`AUTO_GENERATED_SAMPLES` samples), else :func:`recursion_tier`.
 
     Examples
     --------
@@ -106,11 +106,12 @@ def auto_method(robot: Robot, samples: int) -> Method:
 
     Which tier it picks depends on numba and on the kernels already cached on this machine.
     """
-    if compiled_available() and samples >= AUTO_GENERATED_SAMPLES:
+    if samples >= AUTO_GENERATED_SAMPLES:
         from serialdyn.codegen import cached_inverse_dynamics_kernel
 
-        if cached_inverse_dynamics_kernel(robot, "numba") is not None:
-            return Method.GENERATED
+        for backend, usable in (("numba", compiled_available()), ("c", True)):
+            if usable and cached_inverse_dynamics_kernel(robot, backend) is not None:
+                return Method.GENERATED
     return recursion_tier(robot)
 
 
