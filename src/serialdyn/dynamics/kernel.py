@@ -147,6 +147,21 @@ def frame(p, k, qk, a, r):
             r[k, j] = p[base + 10 + j] + qk * p[base + 7 + j]
 
 
+@jit(inline="always")
+def _carry(a, r, k, f0, f1, f2, n0, n1, n2):
+    """A wrench about O_k in frame k seen in frame k-1: ``a_{k,k-1}^T f``, ``a_{k,k-1}^T n`` and the
+    moment ``r_{k,k-1} x a_{k,k-1}^T f`` that moving it to O_{k-1} adds (eq. 21 inwards), returned
+    apart so that each caller adds them in its own order."""
+    tf0 = a[k, 0, 0] * f0 + a[k, 1, 0] * f1 + a[k, 2, 0] * f2
+    tf1 = a[k, 0, 1] * f0 + a[k, 1, 1] * f1 + a[k, 2, 1] * f2
+    tf2 = a[k, 0, 2] * f0 + a[k, 1, 2] * f1 + a[k, 2, 2] * f2
+    tn0 = a[k, 0, 0] * n0 + a[k, 1, 0] * n1 + a[k, 2, 0] * n2
+    tn1 = a[k, 0, 1] * n0 + a[k, 1, 1] * n1 + a[k, 2, 1] * n2
+    tn2 = a[k, 0, 2] * n0 + a[k, 1, 2] * n1 + a[k, 2, 2] * n2
+    m0, m1, m2 = _cross(r[k, 0], r[k, 1], r[k, 2], tf0, tf1, tf2)
+    return tf0, tf1, tf2, tn0, tn1, tn2, m0, m1, m2
+
+
 @jit
 def placements(p, q, a, r):
     """:func:`frame` of every body at ``q``."""
@@ -224,14 +239,7 @@ def rnea(p, q, dq, ddq, out, a, r, work):
     n0 = n1 = n2 = 0.0
     for k in range(n - 1, -1, -1):
         if k < n - 1:
-            # a_{k+1,k}^T carries the outer body's force into frame k
-            tf0 = a[k + 1, 0, 0] * f0 + a[k + 1, 1, 0] * f1 + a[k + 1, 2, 0] * f2
-            tf1 = a[k + 1, 0, 1] * f0 + a[k + 1, 1, 1] * f1 + a[k + 1, 2, 1] * f2
-            tf2 = a[k + 1, 0, 2] * f0 + a[k + 1, 1, 2] * f1 + a[k + 1, 2, 2] * f2
-            tn0 = a[k + 1, 0, 0] * n0 + a[k + 1, 1, 0] * n1 + a[k + 1, 2, 0] * n2
-            tn1 = a[k + 1, 0, 1] * n0 + a[k + 1, 1, 1] * n1 + a[k + 1, 2, 1] * n2
-            tn2 = a[k + 1, 0, 2] * n0 + a[k + 1, 1, 2] * n1 + a[k + 1, 2, 2] * n2
-            m0, m1, m2 = _cross(r[k + 1, 0], r[k + 1, 1], r[k + 1, 2], tf0, tf1, tf2)
+            tf0, tf1, tf2, tn0, tn1, tn2, m0, m1, m2 = _carry(a, r, k + 1, f0, f1, f2, n0, n1, n2)
             f0, f1, f2 = work[k, 0] + tf0, work[k, 1] + tf1, work[k, 2] + tf2
             n0, n1, n2 = work[k, 3] + tn0 + m0, work[k, 4] + tn1 + m1, work[k, 5] + tn2 + m2
         else:
@@ -318,14 +326,7 @@ def composite_mass_matrix(p, a, r, M, work):
             n0, n1, n2 = s1, -s0, 0.0
             M[j, j] = f2
         for i in range(j - 1, -1, -1):
-            # carry the wrench from frame i + 1 (about O_{i+1}) to frame i (about O_i)
-            tf0 = a[i + 1, 0, 0] * f0 + a[i + 1, 1, 0] * f1 + a[i + 1, 2, 0] * f2
-            tf1 = a[i + 1, 0, 1] * f0 + a[i + 1, 1, 1] * f1 + a[i + 1, 2, 1] * f2
-            tf2 = a[i + 1, 0, 2] * f0 + a[i + 1, 1, 2] * f1 + a[i + 1, 2, 2] * f2
-            tn0 = a[i + 1, 0, 0] * n0 + a[i + 1, 1, 0] * n1 + a[i + 1, 2, 0] * n2
-            tn1 = a[i + 1, 0, 1] * n0 + a[i + 1, 1, 1] * n1 + a[i + 1, 2, 1] * n2
-            tn2 = a[i + 1, 0, 2] * n0 + a[i + 1, 1, 2] * n1 + a[i + 1, 2, 2] * n2
-            m0, m1, m2 = _cross(r[i + 1, 0], r[i + 1, 1], r[i + 1, 2], tf0, tf1, tf2)
+            tf0, tf1, tf2, tn0, tn1, tn2, m0, m1, m2 = _carry(a, r, i + 1, f0, f1, f2, n0, n1, n2)
             f0, f1, f2 = tf0, tf1, tf2
             n0, n1, n2 = tn0 + m0, tn1 + m1, tn2 + m2
             v = n2 if p[3 + STRIDE * i] > 0.5 else f2
