@@ -73,7 +73,7 @@ def _inputs(name: str, n: int):
 def _reference(name: str, robot, inputs):
     import numpy as np
 
-    from serialdyn.dynamics.virtual_powers import virtual_powers
+    from serialdyn.dynamics.powers import virtual_powers
     from serialdyn.motion import Motion
 
     if name == "ttr-t":

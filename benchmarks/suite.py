@@ -40,7 +40,7 @@ from benchmarks import models, peers
 from benchmarks.pipelines import STREAM_CHUNK, digest, readme_snippet, run_snippet, stream, whole
 from serialdyn.dynamics import METHODS, Method, virtual_powers
 from serialdyn.dynamics.compiled import compiled_forces, compiled_inverse_dynamics
-from serialdyn.dynamics.virtual_powers import recorded_operations
+from serialdyn.dynamics.powers import recorded_operations
 from serialdyn.motion import Motion
 from serialdyn.parallel import cpu_count
 from serialdyn.robots.ttr import TTRParameters, ttr_motion_at, ttr_robot

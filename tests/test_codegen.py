@@ -13,7 +13,7 @@ import sympy
 
 from serialdyn import codegen as C
 from serialdyn.dynamics import inverse_dynamics
-from serialdyn.dynamics.virtual_powers import virtual_powers
+from serialdyn.dynamics.powers import virtual_powers
 from serialdyn.model import Body, Robot
 from serialdyn.opcounts import table
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot

@@ -10,7 +10,7 @@ import pytest
 from serialdyn.dynamics import kernel
 from serialdyn.dynamics.forward import bias_forces, mass_matrix
 from serialdyn.dynamics.kernel import Kernel
-from serialdyn.dynamics.newton_euler import newton_euler_forces
+from serialdyn.dynamics.rne import newton_euler_forces
 from serialdyn.jacobians import point_jacobian_0
 from serialdyn.kinematics import point_kinematics
 from serialdyn.model import BodyPoint

@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from serialdyn.dynamics import inverse_dynamics
 from serialdyn.dynamics.forward import SingularMassMatrix, bias_forces, forward_dynamics, mass_matrix
-from serialdyn.dynamics.newton_euler import newton_euler_forces
+from serialdyn.dynamics.rne import newton_euler_forces
 from serialdyn.model import Body, JointType, Robot
 from serialdyn.robots.ttr import ttr_motion, ttr_robot
 from tests.chains import SineMotion

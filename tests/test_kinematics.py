@@ -136,7 +136,13 @@ def test_the_kinematics_module_imports_as_a_module_and_the_call_stays_public():
     assert serialdyn.body_kinematics is kinematics and "body_kinematics" in serialdyn.__all__
     robot, motion = ttr_robot(), ttr_motion(samples=5)
     np.testing.assert_array_equal(serialdyn.body_kinematics(robot, motion).omega, K.kinematics(robot, motion).omega)
-    shadowed = [info.name for info in pkgutil.iter_modules(serialdyn.__path__)
-                if info.name != "__main__" and hasattr(serialdyn, info.name)
-                and getattr(serialdyn, info.name) is not importlib.import_module(f"serialdyn.{info.name}")]
-    assert not shadowed, f"names of serialdyn that hide its modules: {shadowed}"
+    # Every package of serialdyn, not only the top one: ``import serialdyn.a.b as m`` must give the module.
+    shadowed = []
+    for info in pkgutil.walk_packages(serialdyn.__path__, "serialdyn."):
+        parent, _, leaf = info.name.rpartition(".")
+        if leaf == "__main__":
+            continue
+        package = importlib.import_module(parent)
+        if hasattr(package, leaf) and getattr(package, leaf) is not importlib.import_module(info.name):
+            shadowed.append(info.name)
+    assert not shadowed, f"names that hide the modules of serialdyn: {shadowed}"

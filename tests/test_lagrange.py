@@ -24,7 +24,7 @@ def test_imports_no_recursion():
     imported = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
     imported |= {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
     assert "serialdyn.model" in imported
-    assert not imported & {"serialdyn.dynamics.virtual_powers", "serialdyn.dynamics.newton_euler",
+    assert not imported & {"serialdyn.dynamics.powers", "serialdyn.dynamics.rne",
                            "serialdyn.kinematics", "serialdyn._vec"}
 
 

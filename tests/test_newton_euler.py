@@ -21,12 +21,11 @@ from tests.oracles import seeded_chain
 
 
 def test_imports_neither_virtual_powers_nor_the_kinematic_recursion():
-    # The package exports a function of the same name, so fetch the module itself.
-    tree = ast.parse(inspect.getsource(importlib.import_module("serialdyn.dynamics.newton_euler")))
+    tree = ast.parse(inspect.getsource(importlib.import_module("serialdyn.dynamics.rne")))
     imported = {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
     imported |= {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
     assert "serialdyn.model" in imported
-    assert "serialdyn.dynamics.virtual_powers" not in imported
+    assert "serialdyn.dynamics.powers" not in imported
     assert "serialdyn.kinematics" not in imported
     assert "serialdyn._vec" not in imported
 

@@ -15,7 +15,7 @@ import sympy
 from serialdyn import symbolic as S
 from serialdyn.cli import CommandError
 from serialdyn.closed_form import robot_document
-from serialdyn.dynamics.virtual_powers import virtual_powers
+from serialdyn.dynamics.powers import virtual_powers
 from serialdyn.jacobians import point_jacobian_0
 from serialdyn.kinematics import point_kinematics
 from serialdyn.model import Robot

@@ -7,7 +7,7 @@ import sympy as sp
 
 from serialdyn import _vec as V
 from serialdyn.dynamics import virtual_powers
-from serialdyn.dynamics.virtual_powers import _program, virtual_powers_components
+from serialdyn.dynamics.powers import _program, virtual_powers_components
 from serialdyn.kinematics import chain_state, joint_columns
 from serialdyn.robots.ttr import ttr_motion, ttr_robot
 from tests.chains import SineMotion, random_robot

@@ -56,7 +56,7 @@ import numpy as np
 from serialdyn import __version__
 from serialdyn import _vec as V
 from serialdyn.dynamics.common import JointForces, Method
-from serialdyn.dynamics.virtual_powers import virtual_powers_components
+from serialdyn.dynamics.powers import virtual_powers_components
 from serialdyn.io.output import write_file
 from serialdyn.kinematics import chain_state
 from serialdyn.model import Robot

@@ -52,7 +52,7 @@ def _chunk_forces(robot: Robot, method: Method) -> Callable[[Motion], np.ndarray
         kernel = inverse_dynamics_kernel(robot)
         return lambda m: kernel(m.q, m.dq, m.ddq, backend="numpy")
     if method is Method.VIRTUAL_POWERS:
-        from serialdyn.dynamics.virtual_powers import virtual_powers
+        from serialdyn.dynamics.powers import virtual_powers
 
         return lambda m: virtual_powers(robot, m, threads=1).Q
     from serialdyn.dynamics import METHODS

@@ -2,7 +2,7 @@
 
 The same functions that evaluate a trajectory on NumPy arrays (``kinematics.chain_state``,
 ``kinematics.point_state``, ``jacobians.jacobian_columns``,
-``dynamics.virtual_powers.virtual_powers_components``) are called here with SymPy symbols for
+``dynamics.powers.virtual_powers_components``) are called here with SymPy symbols for
 the joint variables and, as the user chooses, for each parameter of the robot. There is no
 second implementation of the equations: the closed forms are the recursion of eq. (3)-(21) of
 the seed paper, written out.
@@ -34,7 +34,7 @@ from sympy.printing.latex import LatexPrinter
 from sympy.printing.str import StrPrinter
 
 from serialdyn import _vec as V
-from serialdyn.dynamics.virtual_powers import virtual_powers_components
+from serialdyn.dynamics.powers import virtual_powers_components
 from serialdyn.jacobians import jacobian_columns
 from serialdyn.kinematics import ChainState, PointState, chain_state, point_state
 from serialdyn.model import JointType, Robot

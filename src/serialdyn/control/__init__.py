@@ -14,7 +14,7 @@ from serialdyn.control.scenario import (
     load_scenario,
 )
 from serialdyn.control.sensors import Encoders, SeamSensor
-from serialdyn.control.track import TrackError, TrackResult, default_actuators, prepare, simulate, track
+from serialdyn.control.tracking import TrackError, TrackResult, default_actuators, prepare, simulate, track
 
 __all__ = [
     "DEFAULT",

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from serialdyn.control.track import SETTLING_BAND, TrackResult
+from serialdyn.control.tracking import SETTLING_BAND, TrackResult
 from serialdyn.io.output import csv_bytes
 from serialdyn.model import joint_units
 

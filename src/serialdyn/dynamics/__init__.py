@@ -16,12 +16,12 @@ import numpy as np
 
 from serialdyn.dynamics.common import JointForces, Method
 from serialdyn.dynamics.compiled import available as compiled_available
-from serialdyn.dynamics.newton_euler import newton_euler
+from serialdyn.dynamics.powers import virtual_powers
+from serialdyn.dynamics.rne import newton_euler
 from serialdyn.dynamics.single import ONE_STATE, inverse_dynamics_at, jacobian, tip_pose
 from serialdyn.dynamics.single import bias_forces_at as bias_forces
 from serialdyn.dynamics.single import forward_dynamics_at as forward_dynamics
 from serialdyn.dynamics.single import mass_matrix_at as mass_matrix
-from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
 
@@ -86,7 +86,7 @@ def recursion_tier(robot: Robot) -> Method:
     """
     if not compiled_available():
         return Method.VIRTUAL_POWERS
-    from serialdyn.dynamics.virtual_powers import recorded_operations
+    from serialdyn.dynamics.powers import recorded_operations
 
     sparse = recorded_operations(robot) < AUTO_SPARSE_OPERATIONS * robot.n
     return Method.VIRTUAL_POWERS if sparse else Method.COMPILED

@@ -1,7 +1,7 @@
 """Inverse dynamics by the compiled recursion: eq. (3)-(7), (11)-(14) and (20)-(21) of the seed
 paper as one numba kernel, generic in the robot.
 
-The recursion is the one of :mod:`serialdyn.dynamics.virtual_powers` (same equations, same
+The recursion is the one of :mod:`serialdyn.dynamics.powers` (same equations, same
 order of the bodies), in the batch form of :mod:`serialdyn.dynamics.kernel`, the one home of the
 compiled recursion: the robot enters as its tables of numbers (joint types, constant rotations and
 offsets, masses, centres of mass, inertias about the frame origins, gravity), so a new robot needs

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from serialdyn.dynamics.common import check_finite
-from serialdyn.dynamics.newton_euler import DEFAULT_CHUNK, newton_euler_forces
+from serialdyn.dynamics.rne import DEFAULT_CHUNK, newton_euler_forces
 from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
 

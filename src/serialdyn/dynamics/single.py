@@ -178,7 +178,7 @@ def inverse_dynamics_at(robot: Robot, q, dq, ddq) -> np.ndarray:
     dq = _state(robot, "dq", dq, q.shape)
     ddq = _state(robot, "ddq", ddq, q.shape)
     if kernel is None:
-        from serialdyn.dynamics.newton_euler import newton_euler_forces
+        from serialdyn.dynamics.rne import newton_euler_forces
 
         out = newton_euler_forces(robot, *_batch(q, dq, ddq))
     elif q.ndim == 1:

@@ -6,7 +6,7 @@ model (:data:`BUILTIN`), a description shipped with serialdyn (``serialdyn.data`
 (:data:`EXAMPLE_ROBOT_DATA`: ``ur5``, ``panda``, ...), with a tip and locked joints that make a
 serial arm of it. :func:`robot_names` lists them all.
 
-:data:`ROBOT_TYPES` maps a robot type to its recogniser (see :mod:`serialdyn.robots.capabilities`);
+:data:`ROBOT_TYPES` maps a robot type to its recogniser (see :mod:`serialdyn.robots.registry`);
 :func:`capabilities` returns what a robot offers, whatever its source.
 """
 
@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from serialdyn.model import Robot
-from serialdyn.robots.capabilities import Capabilities
+from serialdyn.robots.registry import Capabilities
 from serialdyn.robots.ttr import ttr_capabilities, ttr_robot
 
 BUILTIN: dict[str, Callable[[], Robot]] = {"ttr": ttr_robot}

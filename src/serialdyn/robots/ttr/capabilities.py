@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from serialdyn.model import Robot
-from serialdyn.robots.capabilities import Capabilities
+from serialdyn.robots.registry import Capabilities
 from serialdyn.robots.ttr.model import FORCE_NAMES, SEAM_POINT, recognize
 from serialdyn.robots.ttr.parameters import DYNAMIC, MOTION
 

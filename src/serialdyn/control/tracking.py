@@ -75,7 +75,7 @@ class JointLimitCrossing:
 
     Examples
     --------
-    >>> from serialdyn.control.track import JointLimitCrossing
+    >>> from serialdyn.control.tracking import JointLimitCrossing
     >>> crossing = JointLimitCrossing("phi32", t=4.2, value=0.52, limit=0.5)
     >>> f"{crossing.joint} passes {crossing.limit} at t = {crossing.t} s"
     'phi32 passes 0.5 at t = 4.2 s'
