@@ -16,12 +16,12 @@ import numpy as np
 
 from serialdyn.dynamics.common import JointForces, Method
 from serialdyn.dynamics.compiled import available as compiled_available
-from serialdyn.dynamics.newton_euler import newton_euler
+from serialdyn.dynamics.powers import virtual_powers
+from serialdyn.dynamics.rne import newton_euler
+from serialdyn.dynamics.single import ONE_STATE, inverse_dynamics_at, jacobian, tip_pose
 from serialdyn.dynamics.single import bias_forces_at as bias_forces
 from serialdyn.dynamics.single import forward_dynamics_at as forward_dynamics
-from serialdyn.dynamics.single import inverse_dynamics_at, jacobian, tip_pose
 from serialdyn.dynamics.single import mass_matrix_at as mass_matrix
-from serialdyn.dynamics.virtual_powers import virtual_powers
 from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
 
@@ -86,7 +86,7 @@ def recursion_tier(robot: Robot) -> Method:
     """
     if not compiled_available():
         return Method.VIRTUAL_POWERS
-    from serialdyn.dynamics.virtual_powers import recorded_operations
+    from serialdyn.dynamics.powers import recorded_operations
 
     sparse = recorded_operations(robot) < AUTO_SPARSE_OPERATIONS * robot.n
     return Method.VIRTUAL_POWERS if sparse else Method.COMPILED
@@ -94,8 +94,8 @@ def recursion_tier(robot: Robot) -> Method:
 
 def auto_method(robot: Robot, samples: int) -> Method:
     """The fastest inverse-dynamics tier available for ``robot`` without waiting for code
-    generation: the generated kernel's numba variant where it is already cached (and the motion
-    has at least :data:`AUTO_GENERATED_SAMPLES` samples), else :func:`recursion_tier`.
+    generation: the generated kernel where its numba or C variant is already cached (and the
+    motion has at least :data:`AUTO_GENERATED_SAMPLES` samples), else :func:`recursion_tier`.
 
     Examples
     --------
@@ -106,11 +106,12 @@ def auto_method(robot: Robot, samples: int) -> Method:
 
     Which tier it picks depends on numba and on the kernels already cached on this machine.
     """
-    if compiled_available() and samples >= AUTO_GENERATED_SAMPLES:
+    if samples >= AUTO_GENERATED_SAMPLES:
         from serialdyn.codegen import cached_inverse_dynamics_kernel
 
-        if cached_inverse_dynamics_kernel(robot, "numba") is not None:
-            return Method.GENERATED
+        for backend, usable in (("numba", compiled_available()), ("c", True)):
+            if usable and cached_inverse_dynamics_kernel(robot, backend) is not None:
+                return Method.GENERATED
     return recursion_tier(robot)
 
 
@@ -137,6 +138,13 @@ def inverse_dynamics(robot: Robot, motion, dq=None, ddq=None, method: Method | s
     >>> inverse_dynamics(robot, motion.q[0], motion.dq[0], motion.ddq[0]).shape
     (3,)
     """
+    direct = robot.__dict__.get(ONE_STATE)
+    if direct is not None:
+        # The control tick first, before any other test: one state of contiguous float64 arrays
+        # (see serialdyn.dynamics.single); None for everything else, which the code below handles.
+        out = direct(motion, dq, ddq)
+        if out is not None:
+            return out
     if type(motion) is np.ndarray or not isinstance(motion, Motion):
         if dq is None or ddq is None:
             raise TypeError("inverse_dynamics(robot, q, dq, ddq): give q, dq and ddq, or a Motion")

@@ -25,7 +25,9 @@ It is written twice over the same tables, for the two shapes of work:
 - one state (:func:`rnea`, :func:`inverse_dynamics_one`, :func:`mass_and_bias`): body quantities
   as scalars in registers, each body's placement computed where the forward sweep reaches it, for a
   control tick (:mod:`serialdyn.control`) and the single-state calls
-  (:mod:`serialdyn.dynamics.single`), with the mass matrix by composite bodies;
+  (:mod:`serialdyn.dynamics.single`), with the mass matrix by composite bodies; the same
+  :func:`rnea` is also compiled as a C function over raw pointers (:func:`one_state_address`),
+  which :mod:`serialdyn._onestate` calls for one state from Python;
 - many samples (:func:`forces`, :func:`forces_serial`): blocks of :data:`BLOCK` samples, each
   stage of the recursion a unit-stride loop over the block's samples, which LLVM vectorises, sine
   and cosine from :func:`serialdyn._fasttrig.sincos_in_range`. Blocks are shared among threads.
@@ -36,6 +38,7 @@ The tests hold both equal to the NumPy recursion and to Pinocchio on random chai
 from __future__ import annotations
 
 import math
+import threading
 
 import numpy as np
 
@@ -144,6 +147,21 @@ def frame(p, k, qk, a, r):
             r[k, j] = p[base + 10 + j] + qk * p[base + 7 + j]
 
 
+@jit(inline="always")
+def _carry(a, r, k, f0, f1, f2, n0, n1, n2):
+    """A wrench about O_k in frame k seen in frame k-1: ``a_{k,k-1}^T f``, ``a_{k,k-1}^T n`` and the
+    moment ``r_{k,k-1} x a_{k,k-1}^T f`` that moving it to O_{k-1} adds (eq. 21 inwards), returned
+    apart so that each caller adds them in its own order."""
+    tf0 = a[k, 0, 0] * f0 + a[k, 1, 0] * f1 + a[k, 2, 0] * f2
+    tf1 = a[k, 0, 1] * f0 + a[k, 1, 1] * f1 + a[k, 2, 1] * f2
+    tf2 = a[k, 0, 2] * f0 + a[k, 1, 2] * f1 + a[k, 2, 2] * f2
+    tn0 = a[k, 0, 0] * n0 + a[k, 1, 0] * n1 + a[k, 2, 0] * n2
+    tn1 = a[k, 0, 1] * n0 + a[k, 1, 1] * n1 + a[k, 2, 1] * n2
+    tn2 = a[k, 0, 2] * n0 + a[k, 1, 2] * n1 + a[k, 2, 2] * n2
+    m0, m1, m2 = _cross(r[k, 0], r[k, 1], r[k, 2], tf0, tf1, tf2)
+    return tf0, tf1, tf2, tn0, tn1, tn2, m0, m1, m2
+
+
 @jit
 def placements(p, q, a, r):
     """:func:`frame` of every body at ``q``."""
@@ -221,14 +239,7 @@ def rnea(p, q, dq, ddq, out, a, r, work):
     n0 = n1 = n2 = 0.0
     for k in range(n - 1, -1, -1):
         if k < n - 1:
-            # a_{k+1,k}^T carries the outer body's force into frame k
-            tf0 = a[k + 1, 0, 0] * f0 + a[k + 1, 1, 0] * f1 + a[k + 1, 2, 0] * f2
-            tf1 = a[k + 1, 0, 1] * f0 + a[k + 1, 1, 1] * f1 + a[k + 1, 2, 1] * f2
-            tf2 = a[k + 1, 0, 2] * f0 + a[k + 1, 1, 2] * f1 + a[k + 1, 2, 2] * f2
-            tn0 = a[k + 1, 0, 0] * n0 + a[k + 1, 1, 0] * n1 + a[k + 1, 2, 0] * n2
-            tn1 = a[k + 1, 0, 1] * n0 + a[k + 1, 1, 1] * n1 + a[k + 1, 2, 1] * n2
-            tn2 = a[k + 1, 0, 2] * n0 + a[k + 1, 1, 2] * n1 + a[k + 1, 2, 2] * n2
-            m0, m1, m2 = _cross(r[k + 1, 0], r[k + 1, 1], r[k + 1, 2], tf0, tf1, tf2)
+            tf0, tf1, tf2, tn0, tn1, tn2, m0, m1, m2 = _carry(a, r, k + 1, f0, f1, f2, n0, n1, n2)
             f0, f1, f2 = work[k, 0] + tf0, work[k, 1] + tf1, work[k, 2] + tf2
             n0, n1, n2 = work[k, 3] + tn0 + m0, work[k, 4] + tn1 + m1, work[k, 5] + tn2 + m2
         else:
@@ -315,14 +326,7 @@ def composite_mass_matrix(p, a, r, M, work):
             n0, n1, n2 = s1, -s0, 0.0
             M[j, j] = f2
         for i in range(j - 1, -1, -1):
-            # carry the wrench from frame i + 1 (about O_{i+1}) to frame i (about O_i)
-            tf0 = a[i + 1, 0, 0] * f0 + a[i + 1, 1, 0] * f1 + a[i + 1, 2, 0] * f2
-            tf1 = a[i + 1, 0, 1] * f0 + a[i + 1, 1, 1] * f1 + a[i + 1, 2, 1] * f2
-            tf2 = a[i + 1, 0, 2] * f0 + a[i + 1, 1, 2] * f1 + a[i + 1, 2, 2] * f2
-            tn0 = a[i + 1, 0, 0] * n0 + a[i + 1, 1, 0] * n1 + a[i + 1, 2, 0] * n2
-            tn1 = a[i + 1, 0, 1] * n0 + a[i + 1, 1, 1] * n1 + a[i + 1, 2, 1] * n2
-            tn2 = a[i + 1, 0, 2] * n0 + a[i + 1, 1, 2] * n1 + a[i + 1, 2, 2] * n2
-            m0, m1, m2 = _cross(r[i + 1, 0], r[i + 1, 1], r[i + 1, 2], tf0, tf1, tf2)
+            tf0, tf1, tf2, tn0, tn1, tn2, m0, m1, m2 = _carry(a, r, i + 1, f0, f1, f2, n0, n1, n2)
             f0, f1, f2 = tf0, tf1, tf2
             n0, n1, n2 = tn0 + m0, tn1 + m1, tn2 + m2
             v = n2 if p[3 + STRIDE * i] > 0.5 else f2
@@ -429,20 +433,61 @@ def point_and_jacobian(p, q, body, point, pos, jac, a, r, work):
 
 # -- one state from Python: one call, exact types ---------------------------------------------------
 
+@jit
+def rnea_checked(p, q, dq, ddq, out, a, r, work):
+    """:func:`rnea` of a state of lengths n; 0, or 2 when an input is not finite, 3 when a force is
+    not (the caller explains which)."""
+    n = q.shape[0]
+    for k in range(n):
+        if not (math.isfinite(q[k]) and math.isfinite(dq[k]) and math.isfinite(ddq[k])):
+            return 2
+    rnea(p, q, dq, ddq, out, a, r, work)
+    for k in range(n):
+        if not math.isfinite(out[k]):
+            return 3
+    return 0
+
+
 def _one_state(p, q, dq, ddq, out):
     """Forces ``out`` (n,) at one state; 0, or 1 when a state is not (n,), 2 when an input is not
     finite, 3 when a force is not (the caller explains which)."""
     n = joints(p)
     if q.shape[0] != n or dq.shape[0] != n or ddq.shape[0] != n or out.shape[0] != n:
         return 1
-    for k in range(n):
-        if not (math.isfinite(q[k]) and math.isfinite(dq[k]) and math.isfinite(ddq[k])):
-            return 2
-    rnea(p, q, dq, ddq, out, np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 12)))
-    for k in range(n):
-        if not math.isfinite(out[k]):
-            return 3
-    return 0
+    return rnea_checked(p, q, dq, ddq, out, np.empty((n, 3, 3)), np.empty((n, 3)), np.empty((n, 12)))
+
+
+def _one_state_pointers(p, q, dq, ddq, out, a, r, work, n):
+    """:func:`rnea_checked` over raw memory: tables ``p`` (3 + 26 n), ``q``, ``dq``, ``ddq``, ``out``
+    (n), scratch ``a`` (9 n), ``r`` (3 n), ``work`` (12 n), all contiguous float64."""
+    return rnea_checked(numba.carray(p, 3 + STRIDE * n), numba.carray(q, n), numba.carray(dq, n),
+                        numba.carray(ddq, n), numba.carray(out, n), numba.carray(a, (n, 3, 3)),
+                        numba.carray(r, (n, 3)), numba.carray(work, (n, 12)))
+
+
+_POINTERS = None
+"""The compiled :func:`_one_state_pointers`, kept alive for as long as its address is in use."""
+_POINTERS_LOCK = threading.Lock()
+
+
+def one_state_address() -> int | None:
+    """The address of :func:`_one_state_pointers` compiled as a C function
+    ``int64 f(double *p, *q, *dq, *ddq, *out, *a, *r, *work, int64 n)``, for
+    :mod:`serialdyn._onestate`, which calls it without numba's unboxing of five arrays (the larger
+    part of a short call's cost); None where numba is absent or disabled. Compiled once per
+    machine (numba's cache), loaded on the first call in a process."""
+    global _POINTERS
+    if numba is None or numba.config.DISABLE_JIT:
+        return None
+    # Compiled once even when threads make their first calls together: a second compilation would
+    # replace, and free, the code whose address the first one handed out.
+    with _POINTERS_LOCK:
+        if _POINTERS is None:
+            pointer = numba.types.CPointer(numba.float64)
+            signature = numba.int64(pointer, pointer, pointer, pointer, pointer, pointer, pointer, pointer,
+                                    numba.int64)
+            _POINTERS = numba.cfunc(signature, cache=True, error_model="numpy")(_one_state_pointers)
+    return _POINTERS.address
 
 
 if numba is not None and not numba.config.DISABLE_JIT:
@@ -451,8 +496,8 @@ if numba is not None and not numba.config.DISABLE_JIT:
                                         _VECTOR, numba.float64[::1]), cache=True, error_model="numpy")(_one_state)
     one_state = _ONE_STATE.overloads[_ONE_STATE.signatures[0]].entry_point
     """:func:`_one_state` compiled for one signature (tables, any 1-D float arrays, a contiguous
-    output), called without numba's dispatch by type, a large part of the cost of a short call. The
-    caller checks the types that signature assumes: float64 ndarrays of one dimension."""
+    output), called without numba's dispatch by type. The caller checks the types that signature
+    assumes: float64 ndarrays of one dimension."""
 else:
     one_state = _one_state
 
