@@ -3,6 +3,7 @@ that diverge, and chains of 100 joints."""
 
 from __future__ import annotations
 
+import io
 import subprocess
 import sys
 
@@ -194,3 +195,22 @@ def test_the_report_of_a_chain_without_named_points_follows_its_tip(tmp_path):
     assert result.point == "tip"
     files = result.files(figures=False, html=True)
     assert {"report.html", "scene.json", "track.csv", "summary.md"} <= set(files)
+
+
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_on_a_terminal_the_loop_shows_its_ticks_and_the_weld_s_programming(monkeypatch):
+    from serialdyn import progress
+
+    err = _Terminal()
+    monkeypatch.setattr(progress, "DELAY", 0.0)
+    monkeypatch.setattr(progress, "_quiet", False)
+    monkeypatch.delenv("SERIALDYN_QUIET", raising=False)
+    monkeypatch.setattr("sys.stderr", err)
+    track("ttr", _line(0.0201))
+    text = err.getvalue()
+    assert "closed loop:" in text and "/603 [" in text and "tick/s" in text
+    assert "serialdyn: programming the weld at 1000 Hz (inverse kinematics of every tick) ..." in text
