@@ -16,6 +16,7 @@ import matplotlib
 import matplotlib.colors
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
 from serialdyn.figures.formats import DEFAULT_FORMATS, FORMATS
 from serialdyn.figures.reduce import envelope
@@ -60,16 +61,43 @@ _JOBS: list[tuple[str, FigureJob]] = []
 # close over need not pickle.
 
 
+def freeze_layout(fig: Figure) -> None:
+    """Lay ``fig`` out once, at the PNG resolution, and keep that layout for every file written
+    from it. Matplotlib would lay it out, and draw it without output to do so, before each file
+    (a figure whose engine is only switched off keeps a placeholder engine that still asks for that
+    draw): a quarter to a third of a figure's time, for the same positions and the same bytes.
+
+    Examples
+    --------
+    >>> fig = new_figure(3.0, 2.0)
+    >>> _ = fig.subplots().plot([0.0, 1.0], [0.0, 1.0])
+    >>> png = figure_bytes(fig, "png")
+    >>> fig = new_figure(3.0, 2.0)
+    >>> _ = fig.subplots().plot([0.0, 1.0], [0.0, 1.0])
+    >>> freeze_layout(fig)
+    >>> fig.get_layout_engine() is None, figure_bytes(fig, "png") == png
+    (True, True)
+    """
+    engine = fig.get_layout_engine()
+    if engine is None:
+        return
+    if not isinstance(engine, PlaceHolderLayoutEngine):
+        dpi = fig.get_dpi()
+        fig.set_dpi(PNG_DPI)
+        try:
+            engine.execute(fig)
+        finally:
+            fig.set_dpi(dpi)
+    # Without a layout named, set_layout_engine takes the rcParams' choice: none asked here.
+    with matplotlib.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+        fig.set_layout_engine(None)
+
+
 def _draw(k: int, formats: Sequence[str]) -> dict[str, bytes]:
     name, job = _JOBS[k]
     fig = job()
-    out = {}
-    for fmt in formats:
-        out[f"{name}.{fmt}"] = figure_bytes(fig, fmt)
-        # The layout found for the first format holds for the others: laying it out again would
-        # take a third of the figure's time and give the same positions.
-        fig.set_layout_engine("none")
-    return out
+    freeze_layout(fig)
+    return {f"{name}.{fmt}": figure_bytes(fig, fmt) for fmt in formats}
 
 
 def _draw_all(k_formats: tuple[int, tuple[str, ...]]) -> dict[str, bytes]:

@@ -18,7 +18,6 @@ from serialdyn.figures.core import (
     case_title,
     color,
     detail_window,
-    events,
     legend_outside,
     new_figure,
     series,
@@ -110,6 +109,17 @@ def _detail_of(run, y: np.ndarray):
 
 # -- over time ------------------------------------------------------------------------------------
 
+def _event_lines(ax, times, **style) -> None:
+    """Thin vertical lines at ``times`` (breakpoints, steps) from the bottom of ``ax`` to its top, drawn
+    as one line broken between them: a line per instant costs a drawing each (a weld has dozens)."""
+    if not len(times):
+        return
+    x = np.repeat(np.asarray(times, dtype=float), 3)
+    y = np.tile([0.0, 1.0, np.nan], len(times))
+    ax.plot(x, y, transform=ax.get_xaxis_transform(), scalex=False, scaley=False,
+            **{"color": "0.6", "linewidth": 0.6, "linestyle": ":", **style})
+
+
 def _time_panels(run, rows: int, data, labels, title: str, width: float = 6.4, row_height: float = 1.6,
                  zero: bool = True) -> Figure:
     """``rows`` panels of ``data[:, j]`` over time, with a detail column where the weave merges."""
@@ -130,7 +140,7 @@ def _time_panels(run, rows: int, data, labels, title: str, width: float = 6.4, r
         series(ax, t, data[:, j], color=color(j), linewidth=1.2)
         if zero:
             ax.axhline(0.0, color="0.5", linewidth=0.6)
-        events(ax, times)
+        _event_lines(ax, times)
         time_axis(ax, t, j == rows - 1)
         if j < rows - 1:
             ax.tick_params(labelbottom=False)
@@ -153,36 +163,85 @@ def _time_panels(run, rows: int, data, labels, title: str, width: float = 6.4, r
     return fig
 
 
+def _unit_groups(units: tuple[str, ...]) -> list[tuple[str, list[int]]]:
+    """The joints grouped by unit (``m``, ``rad``) in the robot's order: the joints one panel overlays."""
+    groups: dict[str, list[int]] = {}
+    for j, u in enumerate(units):
+        groups.setdefault(u, []).append(j)
+    return list(groups.items())
+
+
 def joints_figure(run) -> Figure:
-    """Joint values, rates and accelerations over time: one row per joint, three columns.
+    """Joint values, rates and accelerations over time: one panel per order and joint unit (m, rad),
+    the joints of that unit overlaid in their colours, with a detail of a few weave cycles beside
+    each where the weave merges into a band (mid-weld). Values are drawn as the change from the start,
+    ``q - q(0)``, and the legend gives each joint's ``q(0)``: joints far apart in value share a panel
+    and keep their motion readable.
 
     Examples
     --------
     >>> from serialdyn.weld import weld
     >>> run = weld("ttr", "ttr_line", time={"sample_rate": 10})
     >>> fig = joints_figure(run)
-    >>> len(fig.axes), fig.axes[0].get_ylabel(), fig.axes[2].get_ylabel()  # 3 joints x (q, dq, ddq)
-    (9, 'lambda10 [m]', 'lambda10 [m/s^2]')
+    >>> [ax.get_ylabel() for ax in fig.axes]  # (q, dq, ddq) x (the slides in m, the swing in rad)
+    ['q - q(0) [m]', 'q - q(0) [rad]', 'dq [m/s]', 'dq [rad/s]', 'ddq [m/s^2]', 'ddq [rad/s^2]']
+    >>> [text.get_text() for text in fig.legends[0].get_texts()]  # the weld starts at q = 0
+    ['lambda10, q(0) = 0 m', 'lambda21, q(0) = 0 m', 'phi32, q(0) = 0 rad']
     """
     m, robot = run.motion, run.robot
-    n = robot.n
     units = joint_units(robot).position
-    fig = new_figure(11.0, 1.5 * n + 1.3)
-    axes = fig.subplots(n, 3, sharex=True, squeeze=False)
+    groups = _unit_groups(units)
+    orders = ((m.q - m.q[0], "q - q(0)", ""), (m.dq, "dq", "/s"), (m.ddq, "ddq", "/s^2"))
+    rows = len(orders) * len(groups)
+    t = m.t
+    # The detail sits mid-weld, where the weave runs steadily (the ramps are in the overview).
+    middle = np.exp(-(((t - 0.5 * (t[0] + t[-1])) / max(float(t[-1] - t[0]), 1e-300)) ** 2))
+    win = _detail_of(run, middle)
+    fig = new_figure(9.6 if win is not None else 7.6, 1.55 * rows + 1.9)
+    if win is None:
+        axes = fig.subplots(rows, 1, sharex=True, squeeze=False)
+    else:
+        axes = fig.subplots(rows, 2, squeeze=False, gridspec_kw={"width_ratios": (3, 1)})
+        for ax in axes[1:, 0]:
+            ax.sharex(axes[0, 0])
+        for ax in axes[1:, 1]:
+            ax.sharex(axes[0, 1])
     times = _break_times(run)
-    for c, (data, suffix, head) in enumerate(((m.q, "", "value"), (m.dq, "/s", "rate"),
-                                              (m.ddq, "/s^2", "acceleration"))):
-        for j in range(n):
-            ax = axes[j, c]
-            series(ax, m.t, data[:, j], color=color(j), linewidth=1.1)
-            events(ax, times)
-            time_axis(ax, m.t, j == n - 1)
+    s = window(t, *win) if win is not None else None
+    handles = {}
+    r = 0
+    for data, head, suffix in orders:
+        for unit, joints in groups:
+            ax = axes[r, 0]
+            for j in joints:
+                handles[j] = series(ax, t, data[:, j], color=color(j), linewidth=1.0)
+            _event_lines(ax, times)
+            time_axis(ax, t, r == rows - 1)
             ax.yaxis.set_major_locator(MaxNLocator(4))
-            if j < n - 1:
+            if r < rows - 1:
                 ax.tick_params(labelbottom=False)
-            ax.set_ylabel(unit_label(robot.joint_names[j], units[j] + suffix), fontsize="small")
-            if j == 0:
-                ax.set_title(head, fontsize="small")
+            ax.set_ylabel(f"{head} [{unit}{suffix}]", fontsize="small")
+            if win is not None:
+                ax.axvspan(*win, color="0.85", zorder=0)
+                d = axes[r, 1]
+                for j in joints:
+                    d.plot(t[s], data[s, j], color=color(j), linewidth=1.0)
+                d.set_xlim(*win)
+                d.grid(True, alpha=0.3)
+                d.xaxis.set_major_locator(MaxNLocator(3))
+                d.yaxis.set_major_locator(MaxNLocator(4))
+                if r == 0:
+                    d.set_title(f"detail: {DETAIL_SHOWN:g} weave cycles", fontsize="small")
+                if r < rows - 1:
+                    d.tick_params(labelbottom=False)
+                else:
+                    d.set_xlabel("t [s]")
+            r += 1
+    # Rounding leaves values of order 1e-17 where a joint starts at 0: they would print as noise.
+    q0 = np.where(np.abs(m.q[0]) < 1e-12, 0.0, m.q[0])
+    labels = [f"{name}, q(0) = {q0[j]:.4g} {units[j]}" for j, name in enumerate(robot.joint_names)]
+    fig.legend([handles[j] for j in range(robot.n)], labels, loc="outside lower center", ncols=min(3, robot.n),
+               fontsize="small")
     case_title(fig, "Joint motion along the weld", case_text(run))
     return fig
 
@@ -252,7 +311,7 @@ def diagnostics_figure(run) -> Figure:
     axes[1].axhline(rtol, color=color(3), linewidth=0.8, linestyle="--", label=f"singular ({rtol:g})")
     steps = sorted({x.t for x in run.continuity.steps if x.kind != "weave"})
     for ax in axes:
-        events(ax, steps, color=color(3), linewidth=0.7)
+        _event_lines(ax, steps, color=color(3), linewidth=0.7)
     axes[0].set_ylabel("manipulability")
     axes[1].set_ylabel("sigma_min / sigma_max")
     for i, ax in enumerate(axes):
