@@ -102,11 +102,34 @@ def forked_map(fn: Callable[[T], R], items: Iterable[T]) -> list[R]:
     Forked workers inherit the modules already imported, so they start in milliseconds; ``fn`` and
     the items must pickle. The results are the same, in the same order, either way.
     """
+    with forked_started(fn, items) as results:
+        return results()
+
+
+@contextmanager
+def forked_started(fn: Callable[[T], R], items: Iterable[T]) -> Iterator[Callable[[], list[R]]]:
+    """:func:`forked_map` started at once, the caller going on with other work meanwhile: yields a
+    function that waits for ``[fn(x) for x in items]`` (and raises what ``fn`` raised). Leaving the
+    context cancels the items not yet started and waits for the others. On one CPU, or with one
+    item, the items run in this process when the results are asked for.
+
+    Examples
+    --------
+    >>> with forked_started(abs, [-1, 2, -3]) as results:
+    ...     other = sum(range(10))  # while the items run
+    ...     print(results(), other)
+    [1, 2, 3] 45
+    """
     items = list(items)
     workers = min(cpu_count(), len(items))
     if workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        return [fn(x) for x in items]
+        yield lambda: [fn(x) for x in items]
+        return
     from concurrent.futures import ProcessPoolExecutor
 
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-        return list(pool.map(fn, items))
+    pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork"))
+    try:
+        futures = [pool.submit(fn, x) for x in items]
+        yield lambda: [f.result() for f in futures]
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import io
 import textwrap
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 
 import matplotlib
 import matplotlib.colors
@@ -20,7 +21,7 @@ from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
 from serialdyn.figures.formats import DEFAULT_FORMATS, FORMATS
 from serialdyn.figures.reduce import envelope
-from serialdyn.parallel import forked_map
+from serialdyn.parallel import forked_started
 
 PNG_DPI = 150
 """Resolution of every PNG figure, pixels per inch."""
@@ -119,16 +120,42 @@ def render(jobs: Mapping[str, FigureJob], formats: Sequence[str] = DEFAULT_FORMA
     >>> sorted(render({"line": line}, ["png", "svg"]))
     ['line.png', 'line.svg']
     """
+    with rendering(jobs, formats) as files:
+        return files()
+
+
+@contextmanager
+def rendering(jobs: Mapping[str, FigureJob], formats: Sequence[str] = DEFAULT_FORMATS
+              ) -> Iterator[Callable[[], dict[str, bytes]]]:
+    """:func:`render` started at once (in forked processes on several CPUs), so that the caller
+    can write its tables meanwhile: yields a function that waits for the files (and raises what a
+    figure raised). Leaving the context stops the figures not yet started.
+
+    Examples
+    --------
+    >>> def line():
+    ...     fig = new_figure(3.0, 2.0)
+    ...     fig.subplots().plot([0.0, 1.0], [1.0, 0.0])
+    ...     return fig
+    >>> with rendering({"line": line}, ["png"]) as files:
+    ...     table = b"t [s]\\n0\\n"  # written while the figures are drawn
+    ...     sorted(files())
+    ['line.png']
+    """
     formats = tuple(formats)
     for fmt in formats:
         if fmt not in FORMATS:
             raise ValueError(f"figure format {fmt!r}: expected one of {', '.join(FORMATS)}")
     _JOBS[:] = list(jobs.items())
     try:
-        out: dict[str, bytes] = {}
-        for files in forked_map(_draw_all, [(k, formats) for k in range(len(_JOBS))]):
-            out.update(files)
-        return out
+        with forked_started(_draw_all, [(k, formats) for k in range(len(_JOBS))]) as results:
+            def files() -> dict[str, bytes]:
+                out: dict[str, bytes] = {}
+                for part in results():
+                    out.update(part)
+                return out
+
+            yield files
     finally:
         _JOBS.clear()
 

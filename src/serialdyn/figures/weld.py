@@ -120,20 +120,25 @@ def _event_lines(ax, times, **style) -> None:
             **{"color": "0.6", "linewidth": 0.6, "linestyle": ":", **style})
 
 
+def _panel_grid(fig: Figure, rows: int, detail: bool) -> np.ndarray:
+    """``rows`` panels over time, with a narrower detail column when ``detail``: axes (rows, 1 or 2).
+
+    The panels of a column are given the same limits rather than shared axes: matplotlib places the
+    label of a shared axis from the tick labels of every axis it is shared with, each time, which
+    costs as much as the rest of a panel in a column of six.
+    """
+    if not detail:
+        return fig.subplots(rows, 1, squeeze=False)
+    return fig.subplots(rows, 2, squeeze=False, gridspec_kw={"width_ratios": (3, 1)})
+
+
 def _time_panels(run, rows: int, data, labels, title: str, width: float = 6.4, row_height: float = 1.6,
                  zero: bool = True) -> Figure:
     """``rows`` panels of ``data[:, j]`` over time, with a detail column where the weave merges."""
     t = run.motion.t
     win = _detail_of(run, data[:, int(np.argmax(np.abs(data).max(axis=0)))])
     fig = new_figure(width, row_height * rows + 1.3)
-    if win is None:
-        axes = fig.subplots(rows, 1, sharex=True, squeeze=False)
-    else:
-        axes = fig.subplots(rows, 2, squeeze=False, gridspec_kw={"width_ratios": (3, 1)})
-        for ax in axes[1:, 0]:
-            ax.sharex(axes[0, 0])
-        for ax in axes[1:, 1]:
-            ax.sharex(axes[0, 1])
+    axes = _panel_grid(fig, rows, win is not None)
     times = _break_times(run)
     for j in range(rows):
         ax = axes[j, 0]
@@ -198,14 +203,7 @@ def joints_figure(run) -> Figure:
     middle = np.exp(-(((t - 0.5 * (t[0] + t[-1])) / max(float(t[-1] - t[0]), 1e-300)) ** 2))
     win = _detail_of(run, middle)
     fig = new_figure(9.6 if win is not None else 7.6, 1.55 * rows + 1.9)
-    if win is None:
-        axes = fig.subplots(rows, 1, sharex=True, squeeze=False)
-    else:
-        axes = fig.subplots(rows, 2, squeeze=False, gridspec_kw={"width_ratios": (3, 1)})
-        for ax in axes[1:, 0]:
-            ax.sharex(axes[0, 0])
-        for ax in axes[1:, 1]:
-            ax.sharex(axes[0, 1])
+    axes = _panel_grid(fig, rows, win is not None)
     times = _break_times(run)
     s = window(t, *win) if win is not None else None
     handles = {}

@@ -164,11 +164,15 @@ class WeldResult:
               table_format: str = "csv") -> dict[str, bytes]:
         """Every output file in memory: the tables (in ``table_format``), ``summary.md`` and (with
         ``figures``) the figures in ``formats`` (:data:`serialdyn.figures.FORMATS`)."""
-        out = {**self.tables(table_format), "summary.md": self.summary_markdown().encode()}
-        if figures:
-            from serialdyn.figures import render, weld_figures
+        if not figures:
+            return {**self.tables(table_format), "summary.md": self.summary_markdown().encode()}
+        from serialdyn.figures import weld_figures
+        from serialdyn.figures.core import rendering
 
-            out.update(render(weld_figures(self), formats))
+        # The figures are drawn in forked processes while this one writes the tables.
+        with rendering(weld_figures(self), formats) as drawn:
+            out = {**self.tables(table_format), "summary.md": self.summary_markdown().encode()}
+            out.update(drawn())
         return out
 
     def write(self, out_dir: str | Path, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS,
