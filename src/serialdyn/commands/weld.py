@@ -17,6 +17,7 @@ from serialdyn.cli import CommandError
 from serialdyn.commands._robot import add_robot_arguments, robot_from_args
 from serialdyn.dynamics import METHODS, Method
 from serialdyn.figures.options import add_formats_argument
+from serialdyn.finite import NonFiniteError
 from serialdyn.ik import IKError
 from serialdyn.io.output import OutputError, check_writable, output_path, write_folder
 from serialdyn.io.tables import FORMATS
@@ -147,6 +148,8 @@ def run(args: argparse.Namespace) -> int:
     except IKError as exc:
         done = f"; solved up to t = {exc.partial.motion.t[-1]:.6g} s" if exc.partial is not None else ""
         raise CommandError(f"{exc}{done}. Nothing was written to {args.out}.") from None
+    except NonFiniteError as exc:
+        raise CommandError(f"{exc}. Nothing was written to {args.out}.") from None
     except (WeldError, ModelError) as exc:
         raise CommandError(str(exc)) from None
     try:

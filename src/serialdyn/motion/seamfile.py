@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -144,6 +144,9 @@ class WeldSpec:
     locations: Mapping[str, str] = field(default_factory=dict, compare=False)
     """Where values checked only against a robot came from: ``"weave.joint"``, ``"tool.initial"`` ->
     ``FILE:LINE: [table]: key`` or the command-line option, for errors found later."""
+    inputs: Mapping[str, tuple[Any, str]] = field(default_factory=dict, compare=False)
+    """Every number and list of numbers of the file's tables, after overrides: ``"weave.ramp_in"`` ->
+    ``(value, where)``, ``where`` as in :attr:`locations`; what a non-finite result is traced back to."""
 
 
 SEAM_KEYS = {
@@ -422,5 +425,14 @@ def _weld(doc: Document, overrides: Mapping[str, Mapping] | None) -> WeldSpec:
         torch = torch_from_table(tables["torch"], seam, -tool.z_axis)
     locations = {f"{name}.{key}": tables[name].where(key) for name, key in (("weave", "joint"), ("tool", "initial"))
                  if tables[name] is not None and key in tables[name].data}
-    return WeldSpec(doc.path, title, seam, law, weave, tool, rate, process, torch, locations)
+    inputs = {f"{name}.{key}": (value, table.where(key)) for name, table in tables.items() if table is not None
+              for key, value in table.data.items() if _numbers(value)}
+    return WeldSpec(doc.path, title, seam, law, weave, tool, rate, process, torch, locations, inputs)
+
+
+def _numbers(value: Any) -> bool:
+    """A number or a (nested) list of numbers, as a seam file writes its values."""
+    if isinstance(value, list):
+        return bool(value) and all(_numbers(x) for x in value)
+    return isinstance(value, int | float) and not isinstance(value, bool)
 

@@ -17,6 +17,7 @@ import numpy as np
 
 from serialdyn.diagnostics import Channel, Continuity, continuity, joint_limits, manipulability, weld_events
 from serialdyn.dynamics import Method, inverse_dynamics
+from serialdyn.finite import Source, guard
 from serialdyn.ik import (
     IKSolution,
     NumericalIK,
@@ -141,6 +142,73 @@ def _solver(robot: Robot, spec: WeldSpec, pt: BodyPoint, ik: str) -> _Solver:
     return _Solver(numerical.solve, numerical.at)
 
 
+def seam_sources(spec: WeldSpec) -> list[Source]:
+    """The seam file's numbers (:attr:`WeldSpec.inputs`) as inputs for :func:`serialdyn.finite.guard`,
+    each named by its key and located at its line (or option); a list by its entries. A small
+    number also enters as its inverse: a path overflows by dividing by a short time (a ramp, a
+    blend, a dwell) as much as by multiplying large values.
+
+    Examples
+    --------
+    >>> from serialdyn.motion import load_weld
+    >>> spec = load_weld("examples/seams/ttr_line.toml", {"weave": {"ramp_in": (0.001, "--ramp-in")}})
+    >>> [(s.name, float(s.values), s.where) for s in seam_sources(spec) if "ramp_in" in s.name]
+    [('ramp_in', 0.001, '--ramp-in'), ('1 / ramp_in', 1000.0, '--ramp-in')]
+    >>> next(s for s in seam_sources(spec) if s.name == "end[1]").where
+    'examples/seams/ttr_line.toml:11: [seam]: end'
+    """
+    out = []
+    for name, (value, where) in spec.inputs.items():
+        key = name.split(".", 1)[1]
+        values = np.asarray(value, dtype=float)
+        if values.ndim == 0:
+            out.append(Source(key, values, "", where))
+            x = float(values)
+            if 0.0 < abs(x) < 1.0:
+                with np.errstate(over="ignore"):
+                    out.append(Source(f"1 / {key}", np.array(1.0 / x), "", where))
+            continue
+        for index in np.ndindex(values.shape):
+            label = "".join(f"[{i}]" for i in index)
+            out.append(Source(f"{key}{label}", np.array(values[index]), "", where))
+    return out
+
+
+def guard_path(p: WeldPath, spec: WeldSpec, weave_unit: str = "m") -> None:
+    """Raise :class:`serialdyn.finite.NonFiniteError` where the tool path or the weave is not finite,
+    naming the seam file's values that made it (:func:`seam_sources`)."""
+    xyz = ("x", "y", "z")
+    arrays = [p.tool.position, p.tool.velocity, p.tool.acceleration]
+    columns = [f"tool {pre}{c} [{u}]" for pre, u in (("", "m"), ("v_", "m/s"), ("a_", "m/s^2")) for c in xyz]
+    weave = p.joint_weave if p.joint_weave is not None else p.across
+    arrays += [weave.value[:, None], weave.rate[:, None], weave.acceleration[:, None]]
+    columns += [f"weave{d} [{weave_unit}{u}]" for d, u in (("", ""), (" rate", "/s"), (" acceleration", "/s^2"))]
+    values = np.concatenate(arrays, axis=1)
+    if not np.isfinite(values).all():
+        guard(values, f"{spec.source}: the weld's tool path", t=p.t, columns=columns,
+              sources=lambda: seam_sources(spec))
+
+
+def guard_motion(robot: Robot, motion: Motion, target: PointTarget, spec: WeldSpec) -> None:
+    """Raise :class:`serialdyn.finite.NonFiniteError` where the inverse kinematics' joint values,
+    rates or accelerations are not finite, naming the target and the seam file's values at fault."""
+    values = np.concatenate([motion.q, motion.dq, motion.ddq], axis=1)
+    if np.isfinite(values).all():
+        return
+    units = joint_units(robot)
+    columns = [f"{pre}{name} [{u}]" for pre, us in (("", units.rate(0)), ("d", units.rate(1)), ("dd", units.rate(2)))
+               for name, u in zip(robot.joint_names, us, strict=True)]
+
+    def sources() -> list[Source]:
+        xyz = ("x", "y", "z")
+        out = [Source(f"target {pre}{c}", a[:, k], u) for pre, u, a in
+               (("", "m", target.position), ("v_", "m/s", target.velocity), ("a_", "m/s^2", target.acceleration))
+               for k, c in enumerate(xyz)]
+        return out + seam_sources(spec)
+
+    guard(values, f"{spec.source}: the weld's inverse kinematics", t=motion.t, columns=columns, sources=sources)
+
+
 @dataclass(frozen=True)
 class _Track:
     """The tool path of one weld at any instants, and the IK that follows it."""
@@ -153,8 +221,10 @@ class _Track:
         weave = self.spec.weave
         mode = weave.mode if weave is not None else WeaveMode.GEOMETRIC
         try:
-            return weld_path(self.spec.seam, self.spec.law, times, weave.weave if weave else None, mode,
-                             self.spec.tool.z_axis, side)
+            # An overflow shows as a non-finite path, which guard_path traces to the seam file's values.
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                return weld_path(self.spec.seam, self.spec.law, times, weave.weave if weave else None, mode,
+                                 self.spec.tool.z_axis, side)
         except WeaveError as exc:
             raise WeldError(f"{self.spec.source}: {exc}") from None
 
@@ -260,8 +330,11 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
         spec = replace(spec, torch=replace(spec.torch, rotation=spin.law, free_rotation=False))
     track = _Track(spec, _solver(robot, spec, tool_point(robot, spec, point), ik), j_weave)
     path = track.path(t)
+    weave_unit = "m" if j_weave is None else joint_units(robot).position[j_weave]
+    guard_path(path, spec, weave_unit)
     target = track.target(path)
     solution = track.solver.solve(target)
+    guard_motion(robot, solution.motion, target, spec)
     motion = solution.motion if j_weave is None else add_joint_weave(solution.motion, j_weave, path.joint_weave)
     check_limits(robot, motion, target.position)
     forces = inverse_dynamics(robot, motion, method)
@@ -294,8 +367,10 @@ def weld_continuity(robot: Robot, track: _Track, *, ik_motion: Motion, motion: M
     dt = (te - ik_motion.t[i])[:, None]
     guess = ik_motion.q[i] + ik_motion.dq[i] * dt + 0.5 * ik_motion.ddq[i] * dt**2
     sides = {}
+    wu = "m" if track.weave_joint is None else joint_units(robot).position[track.weave_joint]
     for side in ("left", "right"):
         p = track.path(te, side)
+        guard_path(p, spec, wu)
         m = track.state(p, guess)
         w = p.joint_weave if p.joint_weave is not None else p.across
         sides[side] = {
@@ -322,8 +397,6 @@ def weld_continuity(robot: Robot, track: _Track, *, ik_motion: Motion, motion: M
     def scale(arrays) -> tuple[np.ndarray, ...]:
         return tuple(np.abs(a).max(axis=0) for a in arrays)
 
-    j_weave = track.weave_joint
-    wu = "m" if j_weave is None else units.position[j_weave]
     weave_all = path.joint_weave if path.joint_weave is not None else path.across
     lengths = (("m",) * 3, ("m/s",) * 3, ("m/s^2",) * 3)
     channels = [
