@@ -470,6 +470,16 @@ def _cubic_hermite(x: np.ndarray, y: np.ndarray, dy: np.ndarray, at: np.ndarray)
             + (r3 - r2) * h * dy[k + 1])
 
 
+FOOT_RTOL = 1e-15
+"""Newton's iterations for the foot point stop once no step exceeds this fraction of the parameter's
+range: convergence is quadratic, so the next step would be below rounding (a straight seam stops
+after one step, which is exact for it)."""
+
+
+def _converged(step: np.ndarray, span: float) -> bool:
+    return bool(np.all(np.abs(step) <= FOOT_RTOL * span))
+
+
 def seam_coordinates(seam: Seam, points: np.ndarray, s_guess: np.ndarray,
                      tool_axis=(0.0, 0.0, -1.0)) -> tuple[np.ndarray, np.ndarray]:
     """Arc length of the foot point on ``seam`` and offset across it of ``points`` (N, 3), m.
@@ -507,7 +517,10 @@ def seam_coordinates(seam: Seam, points: np.ndarray, s_guess: np.ndarray,
             d = points - p
             f = np.einsum("ij,ij->i", d, p1)
             df = np.einsum("ij,ij->i", d, p2) - np.einsum("ij,ij->i", p1, p1)
-            u = np.clip(u - f / df, lo, hi)
+            step = f / df
+            u = np.clip(u - step, lo, hi)
+            if _converged(step, hi - lo):
+                break
         p, p1, _, _ = seam.native(u)
         s = np.clip(_cubic_hermite(u_nodes, s_nodes, rate, u), 0.0, seam.length)
         tangent = p1 / np.linalg.norm(p1, axis=1, keepdims=True)
@@ -517,7 +530,10 @@ def seam_coordinates(seam: Seam, points: np.ndarray, s_guess: np.ndarray,
             d = points - g.position
             f = np.einsum("ij,ij->i", d, g.tangent)
             df = np.einsum("ij,ij->i", d, g.curvature) - 1.0
-            s = np.clip(s - f / df, 0.0, seam.length)
+            step = f / df
+            s = np.clip(s - step, 0.0, seam.length)
+            if _converged(step, seam.length):
+                break
         g = seam.at_arc_length(s)
         p, tangent = g.position, g.tangent
     y = np.cross(tangent, z)
