@@ -9,7 +9,10 @@ kinematics) stretched to 0.5 m along y; the UR5 is example-robot-data's URDF.
   dynamics, diagnostics, process metrics, tables, figures in PNG and SVG, the folder written), wall
   time and CPU time (the process and its figure workers);
 - linear in samples: the library call (:func:`serialdyn.weld.weld`) and its tables at 1/4, 1/2 and
-  all of the samples (sample rates 250, 500, 1000 per second), CPU time, a straight-line fit.
+  all of the samples (sample rates 250, 500, 1000 per second), CPU time, a straight-line fit;
+- phases: the CPU time of each part of the command in one new process, one after the other (the
+  imports, the weld with its inverse kinematics, dynamics, diagnostics and process, the tables,
+  each figure in PNG and SVG): where the time goes, whatever the load.
 
 Times are medians of several runs after a warm-up. The machine's load average is recorded beside
 them: on a loaded machine the CPU time is the cost, the wall time what a user waits.
@@ -18,6 +21,7 @@ them: on a loaded machine the CPU time is the cost, the wall time what a user wa
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import resource
 import statistics
@@ -107,6 +111,58 @@ def linearity(urdf: Path, seam: Path, repeats: int) -> dict:
     return {"points": points, "slope_us_per_sample": 1e6 * float(slope), "intercept_s": float(intercept), "r2": r2}
 
 
+def phases(urdf: Path, seam: Path) -> dict:
+    """CPU seconds of each phase of the weld in a new process (see :func:`_phases_here`)."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(REPO / "src"), str(REPO),
+                                                        os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run([sys.executable, "-m", "benchmarks.weld", "--phases-of", str(urdf), str(seam)], env=env,
+                          check=True, capture_output=True, text=True, cwd=REPO)
+    return json.loads(done.stdout)
+
+
+def _phases_here(urdf: str, seam: str) -> dict:
+    """The phases of ``serialdyn weld`` in this (new) process, in order, CPU seconds; the figures
+    are drawn here one after the other, as each worker of the command draws its share."""
+    out: dict = {}
+    # From the process's start: Python, NumPy and this module's imports count with the command's.
+    clock = [0.0]
+
+    def lap(name: str) -> None:
+        now = time.process_time()
+        out[name] = now - clock[0]
+        clock[0] = now
+
+    import serialdyn.cli
+    import serialdyn.commands.weld  # noqa: F401
+
+    lap("start: Python, NumPy, the command's imports")
+    from serialdyn.io import load_robot
+    from serialdyn.parallel import keep_freed_memory, limit_threads
+    from serialdyn.weld import weld
+
+    keep_freed_memory()
+    robot = load_robot(urdf)
+    lap("read the robot")
+    with limit_threads(1):
+        result = weld(robot, seam, time={"sample_rate": RATE})
+        lap("weld: IK, dynamics, diagnostics, process")
+        result.tables()
+        lap("tables (CSV)")
+        result.summary_markdown()
+        lap("summary")
+        from serialdyn.figures import weld_figures
+        from serialdyn.figures.core import figure_bytes, freeze_layout
+
+        lap("import matplotlib and the figures")
+        for name, job in weld_figures(result).items():
+            fig = job()
+            freeze_layout(fig)
+            for fmt in ("png", "svg"):
+                figure_bytes(fig, fmt)
+            lap(f"figure {name} (PNG and SVG)")
+    return out
+
+
 def run(quick: bool = False) -> dict:
     """Both measurements and the targets; plain data (JSON-ready). Targets are checked in the full
     run only (``checked``): at one repeat on a shared machine they measure the load."""
@@ -120,6 +176,7 @@ def run(quick: bool = False) -> dict:
         seam = seam_file(folder)
         e2e = end_to_end(urdf, seam, folder, repeats)
         lin = linearity(urdf, seam, repeats)
+        phase = phases(urdf, seam)
     samples = lin["points"][-1]["samples"]
     targets = [
         {"target": f"UR5 weld, 0.5 m seam at {RATE:g} Hz ({samples} samples), end to end (wall)",
@@ -129,7 +186,7 @@ def run(quick: bool = False) -> dict:
          "limit": TARGETS["linear_r2"], "better": "above", "unit": "R²", "met": lin["r2"] >= TARGETS["linear_r2"],
          "checked": not quick},
     ]
-    return {"end_to_end": e2e, "linearity": lin, "targets": targets, "quick": quick,
+    return {"end_to_end": e2e, "linearity": lin, "phases": phase, "targets": targets, "quick": quick,
             "load_average_before": load_before, "load_average": os.getloadavg()}
 
 
@@ -155,7 +212,13 @@ def markdown(result: dict) -> str:
         lines.append(f"| library weld + tables at {p['rate']:g} Hz | {p['samples']} | {p['wall_s']:.2f} s "
                      f"| {p['cpu_s']:.2f} s |")
     lines += ["", f"CPU time = {lin['slope_us_per_sample']:.1f} µs/sample x samples + {lin['intercept_s']:.2f} s "
-                  f"(R² {lin['r2']:.4f}).", "", "| target | measured | required | met |", "|---|---|---|---|"]
+                  f"(R² {lin['r2']:.4f})."]
+    if result.get("phases"):
+        phase = result["phases"]
+        lines += ["", "| phase (one process, in order) | CPU |", "|---|---|"]
+        lines += [f"| {name} | {seconds:.2f} s |" for name, seconds in phase.items()]
+        lines.append(f"| total | {sum(phase.values()):.2f} s |")
+    lines += ["", "| target | measured | required | met |", "|---|---|---|---|"]
     for t in result["targets"]:
         sign = "≤" if t["better"] == "below" else "≥"
         met = "yes" if t["met"] else ("**no**" if t["checked"] else "no (not checked)")
@@ -166,7 +229,11 @@ def markdown(result: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks.weld", description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="one run of each (targets reported, not checked)")
+    parser.add_argument("--phases-of", nargs=2, metavar=("URDF", "SEAM"), help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
+    if args.phases_of:
+        print(json.dumps(_phases_here(*args.phases_of)))
+        return 0
     result = run(args.quick)
     return exit_status(markdown(result), failures(result))
 

@@ -44,3 +44,11 @@ def test_a_quick_run_reports_the_targets_without_checking_them():
     result = fake_result(4.0, 0.5, quick=True)
     assert bench.failures(result) == []
     assert bench.markdown(result).count("no (not checked)") == 2
+
+
+def test_the_phases_are_tabled_with_their_total():
+    result = fake_result(4.0, 0.999)
+    result["phases"] = {"weld: IK, dynamics, diagnostics, process": 1.5, "tables (CSV)": 0.75}
+    text = bench.markdown(result)
+    rows = ["| weld: IK, dynamics, diagnostics, process | 1.50 s |", "| tables (CSV) | 0.75 s |", "| total | 2.25 s |"]
+    assert "\n".join(rows) in text
