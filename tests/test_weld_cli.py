@@ -225,3 +225,23 @@ def test_parquet_tables_hold_the_csv_values(tmp_path):
         got = read_table(tmp_path / "pq" / f"{name}.parquet")
         assert list(got) == header, name
         np.testing.assert_array_equal(np.column_stack(list(got.values())), data, err_msg=name)
+
+
+def test_a_figure_that_fails_leaves_the_previous_output_whole(tmp_path, capsys, monkeypatch):
+    # The figures are drawn in forked processes while the tables are written: a figure's error
+    # reaches the command, which writes nothing over the previous result.
+    out = tmp_path / "line"
+    args = ["weld", "ttr", "--seam", str(EXAMPLES / "ttr_line.toml"), "--out", str(out), "--rate", "10"]
+    assert main(args) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    import serialdyn.figures.weld as weld_figures
+
+    def broken(run):
+        raise RuntimeError("the power figure cannot be drawn")
+
+    monkeypatch.setattr(weld_figures, "power_figure", broken)
+    capsys.readouterr()
+    assert main([*args, "--rate", "20"]) == 1
+    assert "RuntimeError: the power figure cannot be drawn" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".") and "lock" not in p.name]

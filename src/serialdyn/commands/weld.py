@@ -10,6 +10,10 @@ all at once: a failure (an unreachable point, a joint limit, a singularity) writ
 from __future__ import annotations
 
 import argparse
+import multiprocessing
+from collections.abc import Iterator
+from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
 
@@ -24,7 +28,7 @@ from serialdyn.io.tables import FORMATS
 from serialdyn.model import ModelError, joint_units
 from serialdyn.motion.seamfile import SeamFileError, load_weld
 from serialdyn.motion.weaving import Pattern
-from serialdyn.parallel import keep_freed_memory
+from serialdyn.parallel import cpu_count, keep_freed_memory
 from serialdyn.report.options import add_html_argument, finish
 from serialdyn.weld import WeldError, weld
 from serialdyn.weld.pipeline import IK_CHOICES
@@ -126,6 +130,33 @@ def overrides(args: argparse.Namespace) -> dict[str, dict]:
     return {"weave": weave, "time": time, "tool": tool}
 
 
+def _import_figures() -> None:
+    import serialdyn.figures.core
+    import serialdyn.figures.weld  # noqa: F401
+
+
+def _figure_files(result, formats: tuple[str, ...]) -> dict[str, bytes]:
+    from serialdyn.figures import render, weld_figures
+
+    return render(weld_figures(result), formats)
+
+
+@contextmanager
+def figure_process(wanted: bool) -> Iterator[ProcessPoolExecutor | None]:
+    """A process forked now, which imports matplotlib and the figures while this one solves the weld,
+    then draws them (on all CPUs) while this one writes the tables: the imports leave the run's
+    critical path. None where it would not pay (one CPU, no fork, no figures)."""
+    if not wanted or cpu_count() < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        yield None
+        return
+    pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"), initializer=_import_figures)
+    try:
+        pool.submit(int)  # starts the process at once
+        yield pool
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
 def weld_scene(result):
     from serialdyn.report import weld_scene as scene
 
@@ -147,19 +178,24 @@ def run(args: argparse.Namespace) -> int:
         raise CommandError(str(exc)) from None
     if args.law == "uniform":
         spec = uniform_spec(spec)
+    with figure_process(not args.no_figures) as drawer:
+        try:
+            result = weld(robot, spec, point=args.point, ik=args.ik, method=args.method)
+        except IKError as exc:
+            done = f"; solved up to t = {exc.partial.motion.t[-1]:.6g} s" if exc.partial is not None else ""
+            raise CommandError(f"{exc}{done}. Nothing was written to {args.out}.") from None
+        except NonFiniteError as exc:
+            raise CommandError(f"{exc}. Nothing was written to {args.out}.") from None
+        except (WeldError, ModelError) as exc:
+            raise CommandError(str(exc)) from None
+        if drawer is None:
+            files = result.files(figures=not args.no_figures, formats=args.formats, table_format=args.table_format)
+        else:
+            figures = drawer.submit(_figure_files, result, args.formats)
+            files = result.files(figures=False, table_format=args.table_format)
+            files.update(figures.result())
     try:
-        result = weld(robot, spec, point=args.point, ik=args.ik, method=args.method)
-    except IKError as exc:
-        done = f"; solved up to t = {exc.partial.motion.t[-1]:.6g} s" if exc.partial is not None else ""
-        raise CommandError(f"{exc}{done}. Nothing was written to {args.out}.") from None
-    except NonFiniteError as exc:
-        raise CommandError(f"{exc}. Nothing was written to {args.out}.") from None
-    except (WeldError, ModelError) as exc:
-        raise CommandError(str(exc)) from None
-    try:
-        files = finish(result.files(figures=not args.no_figures, formats=args.formats,
-                                    table_format=args.table_format), partial(weld_scene, result), args.html)
-        written = write_folder(args.out, files)
+        written = write_folder(args.out, finish(files, partial(weld_scene, result), args.html))
     except OutputError as exc:
         raise CommandError(str(exc)) from None
     sz = result.sizing
