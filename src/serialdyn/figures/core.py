@@ -10,16 +10,18 @@ from __future__ import annotations
 
 import io
 import textwrap
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 
 import matplotlib
 import matplotlib.colors
 import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
 from serialdyn.figures.formats import DEFAULT_FORMATS, FORMATS
 from serialdyn.figures.reduce import envelope
-from serialdyn.parallel import forked_map
+from serialdyn.parallel import forked_started
 
 PNG_DPI = 150
 """Resolution of every PNG figure, pixels per inch."""
@@ -60,16 +62,43 @@ _JOBS: list[tuple[str, FigureJob]] = []
 # close over need not pickle.
 
 
+def freeze_layout(fig: Figure) -> None:
+    """Lay ``fig`` out once, at the PNG resolution, and keep that layout for every file written
+    from it. Matplotlib would lay it out, and draw it without output to do so, before each file
+    (a figure whose engine is only switched off keeps a placeholder engine that still asks for that
+    draw): a quarter to a third of a figure's time, for the same positions and the same bytes.
+
+    Examples
+    --------
+    >>> fig = new_figure(3.0, 2.0)
+    >>> _ = fig.subplots().plot([0.0, 1.0], [0.0, 1.0])
+    >>> png = figure_bytes(fig, "png")
+    >>> fig = new_figure(3.0, 2.0)
+    >>> _ = fig.subplots().plot([0.0, 1.0], [0.0, 1.0])
+    >>> freeze_layout(fig)
+    >>> fig.get_layout_engine() is None, figure_bytes(fig, "png") == png
+    (True, True)
+    """
+    engine = fig.get_layout_engine()
+    if engine is None:
+        return
+    if not isinstance(engine, PlaceHolderLayoutEngine):
+        dpi = fig.get_dpi()
+        fig.set_dpi(PNG_DPI)
+        try:
+            engine.execute(fig)
+        finally:
+            fig.set_dpi(dpi)
+    # Without a layout named, set_layout_engine takes the rcParams' choice: none asked here.
+    with matplotlib.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+        fig.set_layout_engine(None)
+
+
 def _draw(k: int, formats: Sequence[str]) -> dict[str, bytes]:
     name, job = _JOBS[k]
     fig = job()
-    out = {}
-    for fmt in formats:
-        out[f"{name}.{fmt}"] = figure_bytes(fig, fmt)
-        # The layout found for the first format holds for the others: laying it out again would
-        # take a third of the figure's time and give the same positions.
-        fig.set_layout_engine("none")
-    return out
+    freeze_layout(fig)
+    return {f"{name}.{fmt}": figure_bytes(fig, fmt) for fmt in formats}
 
 
 def _draw_all(k_formats: tuple[int, tuple[str, ...]]) -> dict[str, bytes]:
@@ -91,16 +120,42 @@ def render(jobs: Mapping[str, FigureJob], formats: Sequence[str] = DEFAULT_FORMA
     >>> sorted(render({"line": line}, ["png", "svg"]))
     ['line.png', 'line.svg']
     """
+    with rendering(jobs, formats) as files:
+        return files()
+
+
+@contextmanager
+def rendering(jobs: Mapping[str, FigureJob], formats: Sequence[str] = DEFAULT_FORMATS
+              ) -> Iterator[Callable[[], dict[str, bytes]]]:
+    """:func:`render` started at once (in forked processes on several CPUs), so that the caller
+    can write its tables meanwhile: yields a function that waits for the files (and raises what a
+    figure raised). Leaving the context stops the figures not yet started.
+
+    Examples
+    --------
+    >>> def line():
+    ...     fig = new_figure(3.0, 2.0)
+    ...     fig.subplots().plot([0.0, 1.0], [1.0, 0.0])
+    ...     return fig
+    >>> with rendering({"line": line}, ["png"]) as files:
+    ...     table = b"t [s]\\n0\\n"  # written while the figures are drawn
+    ...     sorted(files())
+    ['line.png']
+    """
     formats = tuple(formats)
     for fmt in formats:
         if fmt not in FORMATS:
             raise ValueError(f"figure format {fmt!r}: expected one of {', '.join(FORMATS)}")
     _JOBS[:] = list(jobs.items())
     try:
-        out: dict[str, bytes] = {}
-        for files in forked_map(_draw_all, [(k, formats) for k in range(len(_JOBS))]):
-            out.update(files)
-        return out
+        with forked_started(_draw_all, [(k, formats) for k in range(len(_JOBS))]) as results:
+            def files() -> dict[str, bytes]:
+                out: dict[str, bytes] = {}
+                for part in results():
+                    out.update(part)
+                return out
+
+            yield files
     finally:
         _JOBS.clear()
 
