@@ -99,3 +99,22 @@ def test_the_formats_page_example_runs():
     assert any("parse_toml" in b for b in blocks)
     for code in blocks:
         exec(compile(code, "docs/formats.md", "exec"), {})
+
+
+def test_every_input_file_is_read_by_one_reader_with_located_errors(tmp_path):
+    """Robot, seam, scenario and study files and a study's seam: a byte-order mark is accepted, a
+    folder, a missing file and bytes that are not UTF-8 are refused naming the file."""
+    from serialdyn.io import read_input_text
+    from serialdyn.studies.study import StudyError, load_study
+
+    study = tmp_path / "study.toml"
+    shipped = ROOT / "src" / "serialdyn" / "data" / "studies" / "ur5_placement.toml"
+    study.write_bytes(b"\xef\xbb\xbf" + shipped.read_bytes())
+    assert load_study(study).names == ("base.x", "base.y")
+    bad = tmp_path / "bad.toml"
+    bad.write_bytes(b"title = \"\xff\"\n")
+    for path, message in ((tmp_path, "is a folder, not a file"), (tmp_path / "none.toml", "no such file"),
+                          (bad, r"not UTF-8 text \(byte 9\)")):
+        for error in (SeamFileError, StudyError):
+            with pytest.raises(error, match=f"^{re.escape(str(path))}: {message}$"):
+                read_input_text(path, error)

@@ -8,9 +8,9 @@ any other file) is read by :func:`read_toml`, whose errors are :class:`InputErro
 located at the file, line and key.
 """
 
-from serialdyn.io._toml import Document, Table, parse_toml, read_toml
+from serialdyn.io._toml import Document, Table, parse_toml, read_input_text, read_toml
 from serialdyn.io.errors import DescriptionError, InputError
 from serialdyn.io.load import SUFFIXES, load_robot
 
 __all__ = ["SUFFIXES", "DescriptionError", "Document", "InputError", "Table", "load_robot", "parse_toml",
-           "read_toml"]
+           "read_input_text", "read_toml"]

@@ -154,16 +154,33 @@ def read_toml(path: str | os.PathLike, error_type: type[InputError] = Descriptio
         ...
     serialdyn.io.errors.DescriptionError: no_such.toml: no such file
     """
+    return Document(os.fspath(path), read_input_text(path, error_type), error_type)
+
+
+def read_input_text(path: str | os.PathLike, error_type: type[InputError] = DescriptionError) -> str:
+    """The text of an input file, UTF-8 with or without a byte-order mark; a missing, unreadable or
+    undecodable file raises ``error_type`` naming it (what every reader of input files uses).
+
+    Examples
+    --------
+    >>> read_input_text("examples/seams/paper.toml").splitlines()[0][:1]
+    '#'
+    >>> read_input_text("no_such.toml")
+    Traceback (most recent call last):
+        ...
+    serialdyn.io.errors.DescriptionError: no_such.toml: no such file
+    """
     text_path = os.fspath(path)
     try:
-        text = Path(text_path).read_text(encoding="utf-8-sig")
+        return Path(text_path).read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise error_type("no such file", file=text_path) from None
     except UnicodeDecodeError as exc:
         raise error_type(f"not UTF-8 text (byte {exc.start})", file=text_path) from None
+    except IsADirectoryError:
+        raise error_type("is a folder, not a file", file=text_path) from None
     except OSError as exc:
         raise error_type(f"cannot read: {exc.strerror}", file=text_path) from None
-    return Document(text_path, text, error_type)
 
 
 def parse_toml(text: str, source: str | os.PathLike = "<text>",

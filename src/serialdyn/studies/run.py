@@ -123,16 +123,11 @@ def make_context(robot: Robot | str, seam: str | Path, study: Study | str | Path
         robot = load_robot(robot)
     if not isinstance(study, Study):
         study = load_study(study)
+    from serialdyn.io import read_input_text
     from serialdyn.motion.seamfile import SeamFileError, seam_file
 
     seam = seam_file(seam)
-    try:
-        text = seam.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SeamFileError(f"{seam}: no such seam file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SeamFileError(f"{seam}: cannot read the seam file ({exc})") from None
-    return Context(robot, ttr, text, str(seam), study)
+    return Context(robot, ttr, read_input_text(seam, SeamFileError), str(seam), study)
 
 
 def sweep(robot: Robot | str, seam: str | Path, study: Study | str | Path, client=None, *,

@@ -597,14 +597,9 @@ def load_study(path: str | Path) -> Study:
     if found is None:
         raise StudyError(f"no such study file and no study of that name; studies: "
                          f"{', '.join(data.names('studies'))}", file=path)
-    path = found
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise StudyError("no such study file", file=path) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise StudyError(f"cannot read the study file ({exc})", file=path) from None
-    return parse_study(text, path)
+    from serialdyn.io import read_input_text
+
+    return parse_study(read_input_text(found, StudyError), found)
 
 
 TTR_UNITS = {"l1": "m", "l2": "m", "l3": "m", "r": "m", "m1": "kg", "m2": "kg", "m3": "kg", "J3": "kg m^2",
