@@ -145,3 +145,27 @@ def test_html_report_of_a_long_run_is_refused(tmp_path, capsys):
     assert main(["ttr", "--out", str(out), "--samples", "5000000", "--html"]) == 2
     assert "--html: the report holds every sample" in capsys.readouterr().err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("keep", [True, False])
+def test_a_non_finite_generated_force_stops_the_case_naming_its_time(monkeypatch, keep):
+    """A kernel of t that overflowed (planted here: a NaN at t = 6.4 s) is refused where it leaves
+    the kernel, kept or streamed, instead of reaching the summary's sums."""
+    from serialdyn.finite import NonFiniteError
+
+    pytest.importorskip("numba")
+    params = TTRParameters()
+
+    class Planted:
+        def __call__(self, t, backend="numpy"):
+            Q = np.zeros((t.size, 3))
+            Q[np.isclose(t, 6.4), 2] = np.nan
+            return Q
+
+    monkeypatch.setitem(ttr_case._KERNELS, (params, True), Planted())
+    case = paper_case(params, samples=41)
+    at = int(np.flatnonzero(np.isclose(case.forces.t, 6.4))[0])
+    with pytest.raises(NonFiniteError, match=rf"generated force: non-finite value for joint 'phi32' \(nan\) at "
+                                             rf"sample {at} \(t = 6\.4 s\)") as info:
+        paper_case(params, samples=41, method="generated", keep=keep, chunk=16)
+    assert (info.value.t, info.value.sample) == (6.4, at) and at > 16, "a sample of the third chunk"

@@ -88,6 +88,24 @@ class NonFiniteError(FloatingPointError):
         super().__init__(message)
         self.quantity, self.sample, self.t, self.column, self.culprits = quantity, sample, t, column, culprits
 
+    def shifted(self, offset: int) -> NonFiniteError:
+        """The same error for a chunk of samples that starts at sample ``offset`` of the whole run:
+        its sample counted from the run's first.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> try:
+        ...     guard(np.array([[0.0], [np.nan]]), "force")
+        ... except NonFiniteError as exc:
+        ...     print(exc.shifted(1000))
+        force: non-finite value (nan) at sample 1001, computed from finite inputs
+        """
+        sample = self.sample + offset
+        message = str(self).replace(f" at sample {self.sample}", f" at sample {sample}", 1)
+        return NonFiniteError(message, quantity=self.quantity, sample=sample, t=self.t, column=self.column,
+                              culprits=self.culprits)
+
     def located(self, where: str) -> NonFiniteError:
         """The same error with ``where`` (``motion.csv:4``, the row of the failing sample) in front."""
         return NonFiniteError(f"{where}: {self}", quantity=self.quantity, sample=self.sample, t=self.t,

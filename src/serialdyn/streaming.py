@@ -26,6 +26,7 @@ import numpy as np
 
 from serialdyn.dynamics import AUTO, Method, recursion_tier
 from serialdyn.dynamics.common import JointForces, check_finite
+from serialdyn.finite import NonFiniteError
 from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
 from serialdyn.parallel import cpu_count, run_chunks
@@ -121,7 +122,10 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
             motion.require_joints(robot)
             if motion.samples != stop - start:
                 raise ValueError(f"motion_at gave {motion.samples} samples for {stop - start} times")
-            out[start:stop] = forces(motion)
+            try:
+                out[start:stop] = forces(motion)
+            except NonFiniteError as exc:
+                raise exc.shifted(start) from None
             progress.update(stop - start)
 
         run_chunks(work, range(0, samples, chunk), cpu_count() if threads is None else threads)

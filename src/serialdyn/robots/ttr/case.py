@@ -22,7 +22,9 @@ from typing import NamedTuple
 import numpy as np
 
 from serialdyn.dynamics import JointForces, virtual_powers
+from serialdyn.dynamics.common import check_finite
 from serialdyn.figures.formats import DEFAULT_FORMATS
+from serialdyn.finite import NonFiniteError
 from serialdyn.io.motion_csv import force_header, joint_header
 from serialdyn.io.output import write_folder
 from serialdyn.io.tables import check_format, table_bytes, write_rows
@@ -374,7 +376,9 @@ def _forces_function(params: TTRParameters, weaving: bool, robot: Robot, method:
         def generated(m: Motion) -> np.ndarray:
             # The kernel is a parallel loop of its own: one launch at a time.
             with _NUMBA:
-                return kernel(m.t, backend="numba")
+                Q = kernel(m.t, backend="numba")
+            check_finite(Q, robot.joint_names, m.t, f"{robot.name}: generated force", robot=robot, motion=m)
+            return Q
 
         return generated
     return lambda m: virtual_powers(robot, m, threads=1).Q
@@ -528,7 +532,10 @@ def paper_case(params: TTRParameters | None = None, span: Span | str = Span.QUAR
     def work(a: int) -> tuple:
         t = linspace_chunk(0.0, duration, n, a, min(a + chunk, n))
         m = ttr_motion_at(params, t, weaving)
-        Q = forces(m)
+        try:
+            Q = forces(m)
+        except NonFiniteError as exc:
+            raise exc.shifted(a) from None
         jac = point_jacobian_0(robot, m, TIP)[:, :3]
         if keep:
             sv = np.linalg.svd(jac, compute_uv=False)
