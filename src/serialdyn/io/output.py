@@ -408,8 +408,11 @@ class _WriteBehind:
             self._due.clear()
             if self._requested:
                 self._requested = False
-                with contextlib.suppress(OSError):
+                with contextlib.suppress(OSError, AttributeError):
                     os.fdatasync(fd)
+                    # On disk now: its pages can leave the cache, and the next writes take them
+                    # again instead of fresh memory (a virtual machine's first touch of a page is dear).
+                    os.posix_fadvise(fd, 0, 0, os.POSIX_FADV_DONTNEED)
             if self._stop:
                 return
 
