@@ -38,12 +38,19 @@ def seam_with(tmp_path: Path, name: str, old: str, new: str) -> tuple[Path, int]
     return path, number
 
 
-@pytest.mark.parametrize(("robot", "seam", "key", "sample"), [
-    ("ttr", "ttr_line", "ramp_in", 0),          # joint weave: the weave's acceleration at t = 0
-    ("ttr", "ttr_line", "ramp_out", -1),        # ... and at the end
-    ("ur5_like", "line_zigzag", "ramp_in", 0),  # geometric weave: the tool's acceleration
+@pytest.mark.parametrize(("robot", "seam", "key", "sample", "found", "column"), [
+    # Joint weave: the weave's acceleration, in the limit at t = 0 from before the start (the
+    # breakpoints' one-sided limits), and at the last sample.
+    ("ttr", "ttr_line", "ramp_in", 0, "the weld's tool path at its breakpoints, from the left",
+     "weave acceleration [rad/s^2]"),
+    ("ttr", "ttr_line", "ramp_out", -1, "the weld's tool path", "weave acceleration [rad/s^2]"),
+    # Geometric weave: the tool's acceleration, likewise.
+    ("ur5_like", "line_zigzag", "ramp_in", 0, "the weld's tool path at its breakpoints, from the left",
+     "tool a_x [m/s^2]"),
+    ("ur5_like", "line_zigzag", "ramp_out", -1, "the weld's tool path", "tool a_x [m/s^2]"),
 ])
-def test_a_non_finite_path_names_the_seam_files_key_and_line(tmp_path, monkeypatch, robot, seam, key, sample):
+def test_a_non_finite_path_names_the_seam_files_key_and_line(tmp_path, monkeypatch, robot, seam, key, sample, found,
+                                                            column):
     monkeypatch.setitem(BUILTIN, "ur5_like", ur5_like)
     path, line = seam_with(tmp_path, seam, f"{key} =", f"{key} = {SHORT!r}")
     spec = load_weld(path, {"time": {"sample_rate": (20.0, "--rate")}})
@@ -51,9 +58,10 @@ def test_a_non_finite_path_names_the_seam_files_key_and_line(tmp_path, monkeypat
         weld(robot, spec)
     err = info.value
     samples = sample_times(spec.law.duration, spec.sample_rate, joints=3).size
-    assert err.sample == (sample % samples)
+    assert (err.sample, err.column) == (sample % samples, column)
+    assert err.t == (0.0 if sample == 0 else pytest.approx(spec.law.duration, rel=1e-12))
     assert err.culprits == (f"1 / {key} = 1e+300 ({path}:{line}: [weave]: {key})",)
-    assert str(err).startswith(f"{path}: the weld's tool path: non-finite value for ")
+    assert str(err).startswith(f"{path}: {found}: non-finite value for {column}")
 
 
 def test_the_command_reports_it_without_a_traceback_and_writes_nothing(tmp_path):

@@ -174,9 +174,24 @@ def seam_sources(spec: WeldSpec) -> list[Source]:
     return out
 
 
-def guard_path(p: WeldPath, spec: WeldSpec, weave_unit: str = "m") -> None:
+def guard_path(p: WeldPath, spec: WeldSpec, weave_unit: str = "m", what: str = "the weld's tool path") -> None:
     """Raise :class:`serialdyn.finite.NonFiniteError` where the tool path or the weave is not finite,
-    naming the seam file's values that made it (:func:`seam_sources`)."""
+    naming the seam file's values that made it (:func:`seam_sources`).
+
+    Examples
+    --------
+    >>> from serialdyn.finite import NonFiniteError
+    >>> from serialdyn.motion import load_weld
+    >>> spec = load_weld("ttr_line", {"weave": {"ramp_out": (1e-300, "--ramp-out")}})
+    >>> t = np.array([0.0, spec.law.duration])
+    >>> with np.errstate(all="ignore"):  # the weave's acceleration ~ amplitude / ramp_out^2 overflows
+    ...     p = weld_path(spec.seam, spec.law, t, spec.weave.weave, spec.weave.mode)
+    >>> try:
+    ...     guard_path(p, spec, "rad")
+    ... except NonFiniteError as exc:
+    ...     print(exc.sample, exc.column, exc.culprits)
+    1 weave acceleration [rad/s^2] ('1 / ramp_out = 1e+300 (--ramp-out)',)
+    """
     xyz = ("x", "y", "z")
     arrays = [p.tool.position, p.tool.velocity, p.tool.acceleration]
     columns = [f"tool {pre}{c} [{u}]" for pre, u in (("", "m"), ("v_", "m/s"), ("a_", "m/s^2")) for c in xyz]
@@ -185,7 +200,7 @@ def guard_path(p: WeldPath, spec: WeldSpec, weave_unit: str = "m") -> None:
     columns += [f"weave{d} [{weave_unit}{u}]" for d, u in (("", ""), (" rate", "/s"), (" acceleration", "/s^2"))]
     values = np.concatenate(arrays, axis=1)
     if not np.isfinite(values).all():
-        guard(values, f"{spec.source}: the weld's tool path", t=p.t, columns=columns,
+        guard(values, f"{spec.source}: {what}", t=p.t, columns=columns,
               sources=lambda: seam_sources(spec))
 
 
@@ -370,7 +385,8 @@ def weld_continuity(robot: Robot, track: _Track, *, ik_motion: Motion, motion: M
     wu = "m" if track.weave_joint is None else joint_units(robot).position[track.weave_joint]
     for side in ("left", "right"):
         p = track.path(te, side)
-        guard_path(p, spec, wu)
+        # Indexed by breakpoint: the sample of the message is the breakpoint's.
+        guard_path(p, spec, wu, f"the weld's tool path at its breakpoints, from the {side}")
         m = track.state(p, guess)
         w = p.joint_weave if p.joint_weave is not None else p.across
         sides[side] = {
