@@ -379,10 +379,27 @@ def task_jacobian(robot: Robot, point: BodyPoint, q: np.ndarray, active: tuple[i
      [ 0.        1.        0.      ]
      [ 0.        0.        0.044328]]
     """
+    if compiled_frames():
+        return _compiled_frames(robot, q, point)[0][:, : 6 if orientation else 3][:, :, list(active)]
     cols = [np.ascontiguousarray(c) for c in q.T[: point.body + 1]]
     zeros = [0] * len(cols)
     state = chain_state(robot.bodies[: point.body + 1], cols, zeros, zeros)
     return _jacobian(state, point, active, orientation, q.shape[0])
+
+
+def compiled_frames() -> bool:
+    """Whether the poses and Jacobians of the solver come from the compiled kernel
+    (:func:`serialdyn.dynamics.single.jacobian`, numba installed) rather than the vectorised recursion."""
+    from serialdyn.dynamics.single import compiled
+
+    return compiled()
+
+
+def _compiled_frames(robot: Robot, q: np.ndarray, point: BodyPoint) -> tuple[np.ndarray, np.ndarray]:
+    """The geometric Jacobian (N, 6, n) and pose (N, 4, 4) of ``point`` at ``q`` (N, n), compiled."""
+    from serialdyn.dynamics.single import _frames
+
+    return _frames(robot, np.asarray(q, dtype=float), point)
 
 
 def _jacobian(state, point: BodyPoint, active, orientation: bool, n: int) -> np.ndarray:
@@ -548,15 +565,27 @@ class NumericalIK:
         rates = [np.ascontiguousarray(c) for c in dq.T[: len(self.bodies)]] if dq is not None else [0] * len(cols)
         return chain_state(self.bodies, cols, rates, [0] * len(cols))
 
-    def _evaluate(self, q: np.ndarray, target: PointTarget, scale: float):
-        """Weighted task error (N, rows) and Jacobian (N, rows, k) at ``q`` (N, n)."""
+    def _frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """The point's position (N, 3) in T0, the task Jacobian (N, 3 or 6, k) before weighting, and
+        the orientation of its body (N, 3, 3; columns its axes in T0; None without an orientation
+        task) at ``q`` (N, n): by the compiled kernel where numba is installed, by the vectorised
+        recursion otherwise (the same to rounding)."""
         n = q.shape[0]
+        rows = 6 if self.orientation else 3
+        if compiled_frames():
+            jac, pose = _compiled_frames(self.robot, q, self.point)
+            return pose[:, :3, 3], jac[:, :rows][:, :, list(self.active)], pose[:, :3, :3]
         state = self._state(q)
         ps = point_state(state, self.point.body, self.r)
-        err = target.position - stack_vecs([ps.position_0], n)[:, 0]
         jac = _jacobian(state, self.point, self.active, self.orientation, n)
+        rot = np.swapaxes(stack_mats([state.a_k0[self.point.body]], n)[:, 0], 1, 2) if self.orientation else None
+        return stack_vecs([ps.position_0], n)[:, 0], jac, rot
+
+    def _evaluate(self, q: np.ndarray, target: PointTarget, scale: float):
+        """Weighted task error (N, rows) and Jacobian (N, rows, k) at ``q`` (N, n)."""
+        position, jac, rot = self._frames(q)
+        err = target.position - position
         if self.orientation:
-            rot = np.swapaxes(stack_mats([state.a_k0[self.point.body]], n)[:, 0], 1, 2)
             goal = target.rotations()
             if self.free_axis:
                 # The rotation vector that turns the body's torch axis onto the target's, and the angular
