@@ -394,21 +394,7 @@ def weld_path(seam: Seam, law: TravelLaw | PaperLaw, t, weave: Weave | None = No
     [0.   0.04 0.  ]
     """
     t = np.atleast_1d(np.asarray(t, dtype=float))
-    lw = law.evaluate(t, side)
-    if law.variable is Variable.PARAMETER:
-        if not isinstance(seam, EllipseSeam):
-            raise WeaveError(f"the paper's law drives the parameter of an ellipse; this seam is a {seam.kind}")
-        lo, hi = seam.theta0, seam.theta1
-        slack = 1e-9 * (hi - lo)
-        if lw.value.min() < lo - slack or lw.value.max() > hi + slack:
-            raise WeaveError(f"the paper's law runs theta over {lw.value.min():.9g}..{lw.value.max():.9g} rad, "
-                             f"outside the ellipse's {lo:.9g}..{hi:.9g} rad")
-        p, p1, p2, p3 = seam.native(lw.value, side)
-        s = seam.arc_length_of(lw.value)
-    else:
-        g = seam.at_arc_length(lw.value, side)
-        p, p1, p2, p3 = g.position, g.tangent, g.curvature, g.d3
-        s = g.s
+    lw, s, p, p1, p2, p3 = _seam_at(seam, law, t, side)
     w1, w2 = lw.rate[:, None], lw.acceleration[:, None]
     seam_path = PointPath(p, p1 * w1, p2 * w1**2 + p1 * w2)
     x, x1, x2 = unit_derivatives(p1, p2, p3)
@@ -427,16 +413,7 @@ def weld_path(seam: Seam, law: TravelLaw | PaperLaw, t, weave: Weave | None = No
             raise WeaveError("a circular weave moves the tool along and across the seam; it cannot be on one "
                              "joint (use the geometric mode)")
         return WeldPath(t, travel, seam_path, x, None, zeros, zeros, seam_path, across)
-    z = np.asarray(tool_axis, dtype=float)
-    if z.shape != (3,) or not np.linalg.norm(z) > 0:
-        raise WeaveError(f"tool axis: expected a non-zero 3-vector in T0, got {tool_axis!r}")
-    z = z / np.linalg.norm(z)
-    c = np.cross(x, z)
-    bad = np.linalg.norm(c, axis=-1) <= 1e-9
-    if bad.any():
-        i = int(np.argmax(bad))
-        raise WeaveError(f"at t = {t[i]:.6g} s the seam runs along the tool axis {z.tolist()}: the weave frame "
-                         f"y = x cross z_tool is undefined there; expected a tool axis across the seam")
+    z, c = _across(x, tool_axis, t)
     y, y1, y2 = unit_derivatives(c, np.cross(x1, z), np.cross(x2, z))
     frame = []
     for e, e1, e2 in ((x, x1, x2), (y, y1, y2)):
@@ -448,6 +425,78 @@ def weld_path(seam: Seam, law: TravelLaw | PaperLaw, t, weave: Weave | None = No
         vel += da * e + a * de
         acc += dda * e + 2.0 * da * de + a * dde
     return WeldPath(t, travel, seam_path, x, y, along, across, PointPath(pos, vel, acc), None)
+
+
+def tool_positions(seam: Seam, law: TravelLaw | PaperLaw, t, weave: Weave | None = None,
+                   mode: WeaveMode | str = WeaveMode.GEOMETRIC, tool_axis=(0.0, 0.0, -1.0),
+                   side: Side = "right") -> np.ndarray:
+    """``weld_path(...).tool.position`` alone, (N, 3) in T0, m: the same numbers without the velocities,
+    accelerations and the derivatives of the weave frame (a deposit map evaluates the tool path at
+    many more instants than the motion has samples).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.motion import LineSeam, TravelLaw, Weave, weld_path
+    >>> from serialdyn.motion.weaving import tool_positions
+    >>> seam, weave = LineSeam([0, 0, 0], [0.1, 0, 0]), Weave("sine", 0.002, frequency=0.1)
+    >>> law, t = TravelLaw(seam.length, 0.01), [0.0, 2.5, 5.0]
+    >>> np.array_equal(tool_positions(seam, law, t, weave), weld_path(seam, law, t, weave).tool.position)
+    True
+    """
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    lw, s, p, p1, p2, _ = _seam_at(seam, law, t, side)
+    if weave is None or WeaveMode(mode) is WeaveMode.JOINT:
+        if weave is not None and weave.pattern is Pattern.CIRCULAR:
+            raise WeaveError("a circular weave moves the tool along and across the seam; it cannot be on one "
+                             "joint (use the geometric mode)")
+        return p
+    n = np.linalg.norm(p1, axis=-1)
+    x = p1 / n[:, None]
+    # The travel's rates only for a weave given by cycle length, whose phase is s / cycle.
+    travel = ScalarLaw(s, n * lw.rate, np.einsum("ij,ij->i", x, p2) * lw.rate**2 + n * lw.acceleration)
+    duration = law.duration
+    speed = law.speed if isinstance(law, TravelLaw) else seam.length / duration
+    along, across = weave.evaluate(t, travel, duration, speed, side)
+    _, c = _across(x, tool_axis, t)
+    y = c / np.linalg.norm(c, axis=-1)[:, None]
+    pos = p.copy()
+    pos += along.value[:, None] * x
+    pos += across.value[:, None] * y
+    return pos
+
+
+def _seam_at(seam: Seam, law: TravelLaw | PaperLaw, t: np.ndarray, side: Side):
+    """The law at ``t``, the arc length ``s`` and the seam's point with its first three derivatives in
+    the law's variable (arc length, or the ellipse's parameter for the paper's law)."""
+    lw = law.evaluate(t, side)
+    if law.variable is Variable.PARAMETER:
+        if not isinstance(seam, EllipseSeam):
+            raise WeaveError(f"the paper's law drives the parameter of an ellipse; this seam is a {seam.kind}")
+        lo, hi = seam.theta0, seam.theta1
+        slack = 1e-9 * (hi - lo)
+        if lw.value.min() < lo - slack or lw.value.max() > hi + slack:
+            raise WeaveError(f"the paper's law runs theta over {lw.value.min():.9g}..{lw.value.max():.9g} rad, "
+                             f"outside the ellipse's {lo:.9g}..{hi:.9g} rad")
+        p, p1, p2, p3 = seam.native(lw.value, side)
+        return lw, seam.arc_length_of(lw.value), p, p1, p2, p3
+    g = seam.at_arc_length(lw.value, side)
+    return lw, g.s, g.position, g.tangent, g.curvature, g.d3
+
+
+def _across(x: np.ndarray, tool_axis, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The unit tool axis ``z`` and ``x cross z`` (not normalised), refused where it vanishes."""
+    z = np.asarray(tool_axis, dtype=float)
+    if z.shape != (3,) or not np.linalg.norm(z) > 0:
+        raise WeaveError(f"tool axis: expected a non-zero 3-vector in T0, got {tool_axis!r}")
+    z = z / np.linalg.norm(z)
+    c = np.cross(x, z)
+    bad = np.linalg.norm(c, axis=-1) <= 1e-9
+    if bad.any():
+        i = int(np.argmax(bad))
+        raise WeaveError(f"at t = {t[i]:.6g} s the seam runs along the tool axis {z.tolist()}: the weave frame "
+                         f"y = x cross z_tool is undefined there; expected a tool axis across the seam")
+    return z, c
 
 
 def travel_times(seam: Seam, law: TravelLaw | PaperLaw, s_values) -> np.ndarray:
@@ -479,4 +528,5 @@ def travel_times(seam: Seam, law: TravelLaw | PaperLaw, s_values) -> np.ndarray:
     return hi
 
 
-__all__ = ["Pattern", "Weave", "WeaveError", "WeaveMode", "WeldPath", "travel_times", "weld_path"]
+__all__ = ["Pattern", "Weave", "WeaveError", "WeaveMode", "WeldPath", "tool_positions", "travel_times",
+           "weld_path"]

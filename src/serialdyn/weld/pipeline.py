@@ -34,7 +34,7 @@ from serialdyn.motion.core import Motion
 from serialdyn.motion.seamfile import WeldSpec, load_weld
 from serialdyn.motion.timelaws import sample_times
 from serialdyn.motion.torch import torch_frames
-from serialdyn.motion.weaving import WeaveError, WeaveMode, WeldPath, weld_path
+from serialdyn.motion.weaving import WeaveError, WeaveMode, WeldPath, tool_positions, weld_path
 from serialdyn.robots import capabilities
 from serialdyn.sizing import actuator_sizing
 from serialdyn.weld.process import process_of_weld
@@ -243,6 +243,17 @@ class _Track:
         except WeaveError as exc:
             raise WeldError(f"{self.spec.source}: {exc}") from None
 
+    def positions(self, times: np.ndarray) -> np.ndarray:
+        """``self.path(times).tool.position`` alone, (M, 3), m."""
+        weave = self.spec.weave
+        mode = weave.mode if weave is not None else WeaveMode.GEOMETRIC
+        try:
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                return tool_positions(self.spec.seam, self.spec.law, times, weave.weave if weave else None, mode,
+                                      self.spec.tool.z_axis)
+        except WeaveError as exc:
+            raise WeldError(f"{self.spec.source}: {exc}") from None
+
     def target(self, p: WeldPath) -> PointTarget:
         if self.spec.torch is not None:
             frames = torch_frames(self.spec.seam, p.travel, self.spec.torch)
@@ -364,7 +375,8 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
         forces=forces, sizing=actuator_sizing(forces, motion), continuity=cont,
         limits=joint_limits(robot, motion, forces.Q), task=manipulability(jac, t),
         tip_jacobian=manipulability(point_jacobian_0(robot, motion)[:, :3], t),
-        process=process_of_weld(robot, spec, t, path, solution, j_weave, track.path, tracked, tip, TCP), spin=spin,
+        process=process_of_weld(robot, spec, t, path, solution, j_weave, track.path, tracked, tip, TCP,
+                                track.positions), spin=spin,
     )
 
 

@@ -952,11 +952,12 @@ def weld_process(seam: Seam, law: TravelLaw | PaperLaw, t: np.ndarray, bead: Poi
 
 
 def process_of_weld(robot, spec, t: np.ndarray, path, solution, weave_joint: int | None, path_at, tracked, tip,
-                    tcp: str = "TCP") -> WeldProcess:
+                    tcp: str = "TCP", positions_at: Callable[[np.ndarray], np.ndarray] | None = None) -> WeldProcess:
     """:func:`weld_process` for a weld of :func:`serialdyn.weld.weld`: ``spec`` its seam file, ``path``
     its :class:`~serialdyn.motion.weaving.WeldPath` at the times ``t``, ``path_at(times)`` the path at
     any times, ``solution`` the IK's :class:`~serialdyn.ik.IKSolution`, ``tracked`` and ``tip`` the
-    kinematics of the tracked point and of the robot's tip along the weld's motion.
+    kinematics of the tracked point and of the robot's tip along the weld's motion. ``positions_at(times)``,
+    where given, is ``path_at(times).tool.position`` computed alone (the deposit map's many instants).
 
     The bead is laid by the torch tip: the tracked point, unless a joint weave swings the tool about
     it without moving it (the TTR robot's O3, on the axis of phi32), in which case the robot's tip (G,
@@ -980,7 +981,7 @@ def process_of_weld(robot, spec, t: np.ndarray, path, solution, weave_joint: int
     bead, point = (tip, robot.tip_point) if swung else (tracked, solution.point)
     if weave_joint is None:
         def position_at(times: np.ndarray) -> np.ndarray:
-            return path_at(times).tool.position
+            return positions_at(times) if positions_at is not None else path_at(times).tool.position
     else:
         def position_at(times: np.ndarray) -> np.ndarray:
             m = solution.motion
