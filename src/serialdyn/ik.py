@@ -33,11 +33,13 @@ An unreachable point, a joint beyond its limits or a singular Jacobian stops the
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
 
 from serialdyn import _vec as V
+from serialdyn._singular import KERNEL_MODULE, singular_values
 from serialdyn.jacobians import SINGULAR_RTOL, jacobian_columns
 from serialdyn.kinematics import chain_state, point_state, stack_mats, stack_vecs
 from serialdyn.model import BodyPoint, JointType, Robot, find_point, joint_units
@@ -389,7 +391,12 @@ def task_jacobian(robot: Robot, point: BodyPoint, q: np.ndarray, active: tuple[i
 
 def compiled_frames() -> bool:
     """Whether the poses and Jacobians of the solver come from the compiled kernel
-    (:func:`serialdyn.dynamics.single.jacobian`, numba installed) rather than the vectorised recursion."""
+    (:func:`serialdyn.dynamics.single.jacobian`) rather than the vectorised recursion: where numba is
+    installed and its kernels are already loaded in this process (by the compiled dynamics, a
+    controller). The solver does not load them itself: numba's import and the kernels' cache cost a
+    new process about 0.65 s of CPU, more than they save on a 50k-sample seam (about 0.1 s)."""
+    if KERNEL_MODULE not in sys.modules:
+        return False
     from serialdyn.dynamics.single import compiled
 
     return compiled()
@@ -448,7 +455,7 @@ def _pseudo_inverse_solver(a: np.ndarray, lu: bool):
 
 
 def _conditioning(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    sv = np.linalg.svd(jac, compute_uv=False)
+    sv = singular_values(jac)
     ratio = np.divide(sv[:, -1], sv[:, 0], out=np.zeros(sv.shape[0]), where=sv[:, 0] > 0)
     return ratio, np.prod(sv, axis=1)
 
