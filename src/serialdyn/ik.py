@@ -386,7 +386,7 @@ def task_jacobian(robot: Robot, point: BodyPoint, q: np.ndarray, active: tuple[i
     cols = [np.ascontiguousarray(c) for c in q.T[: point.body + 1]]
     zeros = [0] * len(cols)
     state = chain_state(robot.bodies[: point.body + 1], cols, zeros, zeros)
-    return _jacobian(state, point, active, orientation, q.shape[0])
+    return task_jacobian_of(state, point, active, orientation, q.shape[0])
 
 
 def compiled_frames() -> bool:
@@ -409,7 +409,22 @@ def _compiled_frames(robot: Robot, q: np.ndarray, point: BodyPoint) -> tuple[np.
     return _frames(robot, np.asarray(q, dtype=float), point)
 
 
-def _jacobian(state, point: BodyPoint, active, orientation: bool, n: int) -> np.ndarray:
+def task_jacobian_of(state, point: BodyPoint, active, orientation: bool, n: int) -> np.ndarray:
+    """:func:`task_jacobian` from the chain's state at N samples (:func:`serialdyn.kinematics.chain_state`
+    of at least the bodies up to the point's), which other quantities of the motion share.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.ik import task_jacobian, task_jacobian_of
+    >>> from serialdyn.kinematics import chain_state
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot, q = ttr_robot(), np.array([[0.1, 0.2, 0.3]])
+    >>> state = chain_state(robot.bodies, list(q.T), [0, 0, 0], [0, 0, 0])
+    >>> G = robot.point("G")
+    >>> np.array_equal(task_jacobian_of(state, G, (0, 1, 2), True, 1), task_jacobian(robot, G, q, (0, 1, 2), True))
+    True
+    """
     columns = jacobian_columns(state, point.body, V.as_vec(point.position))
     lin = np.swapaxes(stack_vecs([columns[j][0] for j in active], n), 1, 2)
     if not orientation:
@@ -584,7 +599,7 @@ class NumericalIK:
             return pose[:, :3, 3], jac[:, :rows][:, :, list(self.active)], pose[:, :3, :3]
         state = self._state(q)
         ps = point_state(state, self.point.body, self.r)
-        jac = _jacobian(state, self.point, self.active, self.orientation, n)
+        jac = task_jacobian_of(state, self.point, self.active, self.orientation, n)
         rot = np.swapaxes(stack_mats([state.a_k0[self.point.body]], n)[:, 0], 1, 2) if self.orientation else None
         return stack_vecs([ps.position_0], n)[:, 0], jac, rot
 
@@ -1068,5 +1083,5 @@ def add_joint_weave(motion: Motion, joint: int, weave: ScalarLaw) -> Motion:
 
 __all__ = [
     "IKError", "IKSolution", "NumericalIK", "PointTarget", "active_joints", "add_joint_weave", "check_limits",
-    "damped_step", "redundancy_cost", "rotation_vector", "task_jacobian",
+    "damped_step", "redundancy_cost", "rotation_vector", "task_jacobian", "task_jacobian_of",
 ]

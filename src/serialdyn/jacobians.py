@@ -50,13 +50,28 @@ def jacobian_columns(state: ChainState, body: int, r: V.Vec) -> list[tuple[V.Vec
 
 def _jacobian_0(robot: Robot, motion: Motion, pt: BodyPoint) -> tuple[ChainState, np.ndarray]:
     motion.require_joints(robot)
-    n = motion.samples
     state = chain_state(robot.bodies[: pt.body + 1], *joint_columns(motion))
+    return state, jacobian_0_of(state, robot, motion.samples, pt)
+
+
+def jacobian_0_of(state: ChainState, robot: Robot, n: int, pt: BodyPoint) -> np.ndarray:
+    """:func:`point_jacobian_0` (N, 6, n) from the chain's state at N samples (:func:`chain_state`
+    of at least the bodies up to the point's), which other points' kinematics share.
+
+    Examples
+    --------
+    >>> from serialdyn.kinematics import chain_state, joint_columns
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> robot, motion = ttr_robot(), ttr_motion(samples=5)
+    >>> state = chain_state(robot.bodies, *joint_columns(motion))
+    >>> (jacobian_0_of(state, robot, 5, robot.point("G")) == point_jacobian_0(robot, motion, "G")).all()
+    np.True_
+    """
     cols = jacobian_columns(state, pt.body, V.as_vec(pt.position))
     jac = np.zeros((n, 6, robot.n))
     jac[:, :3, : len(cols)] = np.swapaxes(stack_vecs([c[0] for c in cols], n), 1, 2)
     jac[:, 3:, : len(cols)] = np.swapaxes(stack_vecs([c[1] for c in cols], n), 1, 2)
-    return state, jac
+    return jac
 
 
 def point_jacobian_0(robot: Robot, motion: Motion, point: BodyPoint | str | None = None) -> np.ndarray:

@@ -337,9 +337,24 @@ def point_kinematics(robot: Robot, motion: Motion, point: BodyPoint | str | None
     """
     motion.require_joints(robot)
     point = find_point(robot, point)
-    n = motion.samples
     s = chain_state(robot.bodies[: point.body + 1], *joint_columns(motion))
-    p = point_state(s, point.body, V.as_vec(point.position))
+    return point_kinematics_of(s, motion, point)
+
+
+def point_kinematics_of(state: ChainState, motion: Motion, point: BodyPoint) -> PointKinematics:
+    """:func:`point_kinematics` from the chain's state along ``motion`` (:func:`chain_state` of at
+    least the bodies up to the point's, at the motion's joint columns): several points, and the
+    Jacobians of :func:`serialdyn.jacobians.jacobian_columns`, from one recursion.
+
+    Examples
+    --------
+    >>> from serialdyn.robots.ttr import ttr_motion, ttr_robot
+    >>> robot, motion = ttr_robot(), ttr_motion(samples=5)
+    >>> state = chain_state(robot.bodies, *joint_columns(motion))
+    >>> point_kinematics_of(state, motion, robot.point("G")).position_0[0]
+    array([0.  , 0.1 , 0.85])
+    """
+    p = point_state(state, point.body, V.as_vec(point.position))
     vecs = [p.position_0, p.velocity_0, p.acceleration_0, p.velocity, p.acceleration]
-    arrays = stack_vecs(vecs, n)
+    arrays = stack_vecs(vecs, motion.samples)
     return PointKinematics(motion.t, *(arrays[:, i] for i in range(len(vecs))))

@@ -24,11 +24,11 @@ from serialdyn.ik import (
     PointTarget,
     add_joint_weave,
     check_limits,
-    task_jacobian,
+    task_jacobian_of,
 )
 from serialdyn.io import load_robot
-from serialdyn.jacobians import point_jacobian_0
-from serialdyn.kinematics import point_kinematics
+from serialdyn.jacobians import jacobian_0_of
+from serialdyn.kinematics import chain_state, joint_columns, point_kinematics_of
 from serialdyn.model import BodyPoint, Robot, find_point, joint_units
 from serialdyn.motion.core import Motion
 from serialdyn.motion.seamfile import WeldSpec, load_weld
@@ -366,15 +366,19 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
     forces = inverse_dynamics(robot, motion, method)
     cont = weld_continuity(robot, track, ik_motion=solution.motion, motion=motion, forces=forces.Q, path=path,
                            method=method)
-    jac = task_jacobian(robot, solution.point, motion.q, solution.active,
-                        spec.tool.orientation is not None or spec.torch is not None)
-    tracked, tip = point_kinematics(robot, motion, solution.point), point_kinematics(robot, motion)
+    # One recursion along the weld's motion for both points' kinematics and both Jacobians.
+    motion.require_joints(robot)
+    state = chain_state(robot.bodies, *joint_columns(motion))
+    jac = task_jacobian_of(state, solution.point, solution.active,
+                           spec.tool.orientation is not None or spec.torch is not None, motion.samples)
+    tip_point = find_point(robot, None)
+    tracked, tip = point_kinematics_of(state, motion, solution.point), point_kinematics_of(state, motion, tip_point)
     return WeldResult(
         robot=robot, spec=spec, path=path, ik=solution, weave_joint=j_weave, motion=motion,
         tracked=tracked, tip=tip,
         forces=forces, sizing=actuator_sizing(forces, motion), continuity=cont,
         limits=joint_limits(robot, motion, forces.Q), task=manipulability(jac, t),
-        tip_jacobian=manipulability(point_jacobian_0(robot, motion)[:, :3], t),
+        tip_jacobian=manipulability(jacobian_0_of(state, robot, motion.samples, tip_point)[:, :3], t),
         process=process_of_weld(robot, spec, t, path, solution, j_weave, track.path, tracked, tip, TCP,
                                 track.positions), spin=spin,
     )
