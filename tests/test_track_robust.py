@@ -214,3 +214,78 @@ def test_on_a_terminal_the_loop_shows_its_ticks_and_the_weld_s_programming(monke
     text = err.getvalue()
     assert "closed loop:" in text and "/603 [" in text and "tick/s" in text
     assert "serialdyn: programming the weld at 1000 Hz (inverse kinematics of every tick) ..." in text
+
+
+JACOBIAN_RTOL = 1e-5
+"""The plant's Jacobian (forward differences of the equation of motion, then one solve) against
+central differences of the right-hand side, relative to its largest entry: the forward
+differences' truncation and rounding at a step of 1.5e-8."""
+
+
+def test_the_plant_jacobian_is_the_derivative_of_its_right_hand_side():
+    """A random 7-joint chain with viscous and Coulomb friction, a lagging actuator and a tool force."""
+    from serialdyn.control.plant import Scratch, plant_jacobian, plant_rhs
+    from serialdyn.dynamics.kernel import robot_tables
+    from serialdyn.robots.random import random_chain
+
+    rng = np.random.default_rng(11)
+    robot = random_chain(rng, 7)
+    n = robot.n
+    plant = (robot_tables(robot), rng.uniform(0, 2, n), rng.uniform(0, 1, n), 1e-1, np.full(n, 1e-3))
+    force, body, point = np.array([3.0, -1.0, 2.0]), n - 1, np.array([0.1, 0.0, 0.05])
+    command, u0 = rng.normal(size=n), rng.normal(size=n)
+    scratch = Scratch(n).arrays
+
+    def rhs(y):
+        dy = np.empty(2 * n)
+        assert plant_rhs(*plant, command, u0, 2e-4, force, body, point, y, dy, *scratch)
+        return dy
+
+    y = rng.normal(size=2 * n)
+    jac = plant_jacobian(plant, force, body, point, y, rhs(y)[n:], Scratch.jacobian(n))
+    central = np.column_stack([(rhs(y + e) - rhs(y - e)) / 2e-6 for e in np.eye(2 * n) * 1e-6])
+    assert np.abs(jac - central).max() <= JACOBIAN_RTOL * np.abs(central).max()
+
+
+TRACK_INTEGRATORS_ATOL = 1e-7
+"""m or rad: joint values of one closed loop integrated by Radau (with the plant's Jacobian) and by
+the compiled RK4, each to its own error (rtol 1e-9 against fourth order at 1 ms)."""
+
+
+def test_radau_with_the_plant_jacobian_gives_the_rk4_closed_loop():
+    rk4 = track("ttr", _line(0.02))
+    radau = track("ttr", _line(0.02), DEFAULT.replace(integrator="Radau"))
+    assert np.abs(radau.q - rk4.q).max() <= TRACK_INTEGRATORS_ATOL
+
+
+@pytest.mark.timeout(LONG_CHAIN_TIMEOUT_S)
+@pytest.mark.parametrize(("options", "expected"), [
+    (("--integrator", "Radau"), "integrator Radau: robot 'c100' has 100 joints; the implicit methods (Radau, BDF, "
+                                "LSODA) are limited to 32 joints"),
+    (("--scenario", "ttr_disturbed"), "actuator limit: expected one number or 100 (one per joint), got [80.0, "
+                                      "200.0, 0.5]"),
+], ids=["implicit-integrator", "three-joint-scenario"])
+def test_what_a_100_joint_chain_cannot_take_is_refused_before_the_inverse_kinematics(chain100, tmp_path, options,
+                                                                                    expected):
+    """A clean refusal, nothing written (that it comes before the weld: the test below)."""
+    out = tmp_path / "out"
+    proc = subprocess.run([sys.executable, "-m", "serialdyn", "track", chain100 / "c100.urdf", "--seam",
+                           chain100 / "seam.toml", *options, "--out", out], capture_output=True, text=True,
+                          timeout=LONG_CHAIN_TIMEOUT_S)
+    assert proc.returncode == 2, proc.stderr
+    (line,) = proc.stderr.strip().splitlines()
+    assert expected in line and f"Nothing was written to {out}" in line
+    assert not out.exists()
+
+
+def test_prepare_refuses_by_the_robot_s_size_without_running_the_weld(monkeypatch):
+    import serialdyn.control.tracking as tracking
+    from serialdyn.robots.random import random_chain
+
+    def no_weld(*_args, **_kwargs):
+        raise AssertionError("the weld ran before the refusal")
+
+    monkeypatch.setattr(tracking, "_weld", no_weld)
+    robot = random_chain(np.random.default_rng(0), 40)
+    with pytest.raises(TrackError, match=r"the implicit methods .* are limited to 32 joints"):
+        tracking.prepare(robot, _line(0.02), DEFAULT.replace(integrator="BDF"))

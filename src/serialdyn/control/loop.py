@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from serialdyn.control.controllers import STATE_INT, control_tick
-from serialdyn.control.plant import Scratch, actuator_force, plant_rhs, rk4_period
+from serialdyn.control.plant import Scratch, actuator_force, plant_jacobian, plant_rhs, rk4_period
 from serialdyn.dynamics.kernel import jit
 from serialdyn.progress import bar
 
@@ -83,6 +83,11 @@ def _tick_scratch(n: int) -> tuple:
 def _state(n: int) -> np.ndarray:
     return np.zeros(STATE_INT + n)
 
+
+IMPLICIT = ("Radau", "BDF", "LSODA")
+"""The solve_ivp methods that use the Jacobian of the right-hand side: given theirs by
+:func:`serialdyn.control.plant.plant_jacobian` rather than left to difference it (2n evaluations of
+the forward dynamics, O(n^4), 85 ms per tick at 50 joints)."""
 
 TICK_CHUNK = 1000
 """Ticks per call of the compiled loop: the progress bar moves between calls (one second of weld
@@ -166,6 +171,7 @@ def run_solve_ivp(inp: LoopInputs, ticks: int, method: str, rtol: float, atol: f
     ps = Scratch(n).arrays
     chain, viscous, coulomb, smoothing, tau = inp.plant
     singular = []
+    jscratch = Scratch.jacobian(n)
 
     with bar(ticks, "closed loop", unit="tick") as progress:
         for i in range(ticks):
@@ -186,7 +192,14 @@ def run_solve_ivp(inp: LoopInputs, ticks: int, method: str, rtol: float, atol: f
                     singular.append(t)
                 return dy
 
-            sol = solve_ivp(rhs, (t0, t0 + inp.dt), y[:2 * n], method=method, rtol=rtol, atol=atol)
+            options = {}
+            if method in IMPLICIT:
+                def jacobian(t, yy, rhs=rhs, force=force):
+                    return plant_jacobian(inp.plant, force, inp.force_body, inp.force_point, yy,
+                                          rhs(t, yy)[n:], jscratch)
+
+                options["jac"] = jacobian
+            sol = solve_ivp(rhs, (t0, t0 + inp.dt), y[:2 * n], method=method, rtol=rtol, atol=atol, **options)
             if not sol.success or singular:
                 rec.ok[0] = False
                 return rec, i

@@ -26,7 +26,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from serialdyn.dynamics.kernel import cholesky_solve, jit, joints, mass_and_bias, point_and_jacobian
+from serialdyn.dynamics.kernel import (
+    cholesky_solve,
+    inverse_dynamics_one,
+    jit,
+    joints,
+    mass_and_bias,
+    point_and_jacobian,
+)
 from serialdyn.model import Body, Robot, inertia_about_origin
 
 COULOMB_SMOOTHING = 1e-4
@@ -220,6 +227,69 @@ def plant_rhs(chain, viscous, coulomb, smoothing, tau, command, u0, s, force, fo
     return ok
 
 
+@jit
+def _residual(chain, viscous, coulomb, smoothing, force, force_body, force_point, q, dq, ddq, out, a, r, work, jac,
+              p):
+    """``out = M(q) ddq + h(q, dq) + b dq + F_c tanh(dq / v_c) - J_F(q)^T F`` (n,): the plant's
+    equation of motion less the actuator force, zero along its solutions."""
+    n = q.shape[0]
+    inverse_dynamics_one(chain, q, dq, ddq, out, a, r, work)
+    for j in range(n):
+        out[j] += viscous[j] * dq[j]
+        if coulomb[j] != 0.0:
+            out[j] += coulomb[j] * math.tanh(dq[j] / smoothing)
+    if force[0] != 0.0 or force[1] != 0.0 or force[2] != 0.0:
+        point_and_jacobian(chain, q, force_body, force_point, p, jac, a, r, work)
+        for j in range(n):
+            out[j] -= jac[0, j] * force[0] + jac[1, j] * force[1] + jac[2, j] * force[2]
+
+
+JACOBIAN_STEP = 1.5e-8
+"""Relative step of the forward differences of :func:`residual_derivatives`: about the square
+root of the double's precision, the step that balances truncation and rounding."""
+
+
+@jit
+def residual_derivatives(chain, viscous, coulomb, smoothing, force, force_body, force_point, y, ddq, R, M, h, a, r,
+                         work, jac, p, base, moved, x):
+    """``R = d residual / d [q, dq]`` (n, 2n) at the state ``y = [q, dq]`` and its acceleration
+    ``ddq`` by forward differences of :func:`_residual`, one recursion per column (O(n^2) in
+    all), and the mass matrix ``M`` (n, n) there; the other arguments are scratch (``x`` (2n,))."""
+    n = ddq.shape[0]
+    for j in range(2 * n):
+        x[j] = y[j]
+    _residual(chain, viscous, coulomb, smoothing, force, force_body, force_point, x[:n], x[n:], ddq, base, a, r,
+              work, jac, p)
+    for c in range(2 * n):
+        step = JACOBIAN_STEP * max(1.0, abs(y[c]))
+        x[c] = y[c] + step
+        _residual(chain, viscous, coulomb, smoothing, force, force_body, force_point, x[:n], x[n:], ddq, moved, a,
+                  r, work, jac, p)
+        x[c] = y[c]
+        for i in range(n):
+            R[i, c] = (moved[i] - base[i]) / step
+    mass_and_bias(chain, y[:n], y[n:], M, h, a, r, work)
+
+
+def plant_jacobian(plant: tuple, force: np.ndarray, force_body: int, force_point: np.ndarray, y: np.ndarray,
+                   ddq: np.ndarray, scratch: tuple) -> np.ndarray:
+    """``d [dq, ddq] / d [q, dq]`` (2n, 2n) of :func:`plant_rhs` at ``y = [q, dq]`` (2n,) whose
+    acceleration is ``ddq`` (n,): ``[[0, E], -M^-1 dr/d[q, dq]]`` with ``r`` the equation of motion
+    less the actuator force (which does not depend on the state). One recursion per column and one
+    solve with the mass matrix: O(n^3), where differencing ``plant_rhs`` costs 2n Cholesky factors,
+    O(n^4). For the implicit ``solve_ivp`` methods (Radau, BDF, LSODA); ``scratch`` is
+    :meth:`Scratch.jacobian`'s."""
+    chain, viscous, coulomb, smoothing, _ = plant
+    n = ddq.shape[0]
+    R, M, h, a, r, work, jac, p, base, moved, x = scratch
+    residual_derivatives(chain, viscous, coulomb, smoothing, force, force_body, force_point, y, ddq, R, M, h, a, r,
+                         work, jac, p, base, moved, x)
+    out = np.zeros((2 * n, 2 * n))
+    out[:n, n:] = np.eye(n)
+    out[n:] = -np.linalg.solve(M, R)
+    return out
+
+
 class Scratch:
     """Work arrays for :func:`plant_rhs` and :func:`rk4_period` for an n-joint chain.
 
@@ -235,6 +305,12 @@ class Scratch:
         self.arrays = (np.zeros((n, n)), np.zeros(n), np.zeros((n, 3, 3)), np.zeros((n, 3)), np.zeros((n, 12)),
                        np.zeros((n, n)), np.zeros((3, n)), np.zeros(3), np.zeros(n), np.zeros(n))
         self.stages = np.zeros((6, 2 * n))
+
+    @staticmethod
+    def jacobian(n: int) -> tuple:
+        """Work arrays of :func:`plant_jacobian`."""
+        return (np.zeros((n, 2 * n)), np.zeros((n, n)), np.zeros(n), np.zeros((n, 3, 3)), np.zeros((n, 3)),
+                np.zeros((n, 12)), np.zeros((3, n)), np.zeros(3), np.zeros(n), np.zeros(n), np.zeros(2 * n))
 
 
 @jit

@@ -350,6 +350,38 @@ class Prepared:
     friction: Friction
 
 
+IMPLICIT_MAX_JOINTS = 32
+"""Longest chain the implicit solve_ivp methods integrate: their Newton iterations on the 2n
+states of a long chain, whose mass matrix spreads over many decades (a condition number of 4e6 at
+100 joints), take hundreds of right-hand sides per tick (Radau 4 s, BDF and LSODA 0.4 s per tick
+at 100 joints, against 12 ms for RK45); the plant is not stiff, and the explicit ones serve."""
+
+
+def _sized(sc: Scenario, model: Robot) -> tuple:
+    """The scenario's per-joint values for ``model`` (actuators, friction, encoder resolutions,
+    sensor ticks), checked against its joints, and its integrator against its length."""
+    from serialdyn.control.loop import IMPLICIT
+
+    n = model.n
+    if sc.integrator.value in IMPLICIT and n > IMPLICIT_MAX_JOINTS:
+        raise TrackError(f"integrator {sc.integrator.value}: robot {model.name!r} has {n} joints; the implicit "
+                         f"methods ({', '.join(IMPLICIT)}) are limited to {IMPLICIT_MAX_JOINTS} joints (their "
+                         "Newton iterations take seconds per tick on long chains); use --integrator rk4 (the "
+                         "compiled default), RK45 or DOP853")
+    acts = (sc.actuators or default_actuators(model))
+    try:
+        acts = acts.checked(n)
+        friction = (sc.friction or Friction.none(n)).checked(n)
+        res = sc.encoders.arrays(n)[0]
+        every, lag = sc.seam_sensor.ticks(sc.controller.rate)
+    except ValueError as exc:
+        raise TrackError(str(exc)) from None
+    if sc.initial_offset and len(sc.initial_offset) != n:
+        raise TrackError(f"initial_offset: expected {n} values (one per joint of {model.name}), "
+                         f"got {len(sc.initial_offset)}")
+    return acts, friction, res, every, lag
+
+
 def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str | None = None) -> Prepared:
     """Everything before the first tick: the programmed weld, the real seam, noise, gains, plant.
 
@@ -369,6 +401,9 @@ def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str |
 
     sc = scenario
     ctrl: Controller = sc.controller
+    if isinstance(robot, Robot):
+        # What the robot's size alone decides is refused before the weld's inverse kinematics.
+        _sized(sc, robot)
     try:
         with waiting(f"programming the weld at {ctrl.rate:g} Hz (inverse kinematics of every tick)"):
             run = _weld(robot, seam, ctrl.rate, point)
@@ -405,17 +440,7 @@ def prepare(robot: Robot | str, seam, scenario: Scenario = DEFAULT, point: str |
     pinv = np.zeros((ticks, n, 3))
     pinv[:, mask, :] = np.linalg.pinv(jac[:, :, mask], rcond=PSEUDO_INVERSE_RCOND)
 
-    acts = (sc.actuators or default_actuators(model))
-    try:
-        acts = acts.checked(n)
-        friction = (sc.friction or Friction.none(n)).checked(n)
-        res = sc.encoders.arrays(n)[0]
-        every, lag = sc.seam_sensor.ticks(ctrl.rate)
-    except ValueError as exc:
-        raise TrackError(str(exc)) from None
-    if sc.initial_offset and len(sc.initial_offset) != n:
-        raise TrackError(f"initial_offset: expected {n} values (one per joint of {model.name}), "
-                         f"got {len(sc.initial_offset)}")
+    acts, friction, res, every, lag = _sized(sc, model)
     tip = model.tip_point
     plant_robot = true_robot(model, sc.mismatch, Payload(sc.payload, tip.body, tip.position))
     noise = draw_noise(sc.seed, ticks, sc.encoders, sc.seam_sensor, n)
