@@ -5,11 +5,10 @@ the columns as they are (no (N, columns) copy is made) and write them ``chunk`` 
 so a table of 5e6 rows and 26 columns is written with a few MB beside its columns:
 
 - ``csv``: a header row of the column names, then one row per sample, each value as the shortest
-  decimal that reads back to the same double (pyarrow's CSV writer; about 3 times faster than
-  ``np.savetxt`` with ``%.17g``). The chunks are formatted on all CPUs and written in order.
-  ``-0.0`` is written as ``0``. Small tables (:data:`SMALL_TABLE`) are formatted by Python's
-  ``repr``, whose notation differs in places (``1e-05`` for pyarrow's ``0.00001``, ``2.0`` for
-  ``2``) for the same values.
+  decimal that reads back to the same double (orjson's formatting, about 10 times faster than
+  ``np.savetxt`` with ``%.17g`` and 3 times faster than pyarrow's CSV writer, which serves
+  tables holding a NaN or an infinity, and the streamed chunks of :func:`write_chunks`).
+  ``-0.0`` is written as ``0.0``.
 - ``parquet``: one row group per chunk (pyarrow), column units in the field metadata; what
   pandas (``pd.read_parquet``) and polars (``pl.read_parquet``) load directly.
 - ``npz``: one array per column (``np.load(path)[name]``), plus ``__units__`` where units are given.
@@ -44,9 +43,6 @@ FORMATS = ("csv", "parquet", "npz")
 TABLE_CHUNK = 65536
 """Rows formatted or written together."""
 
-SMALL_TABLE = 200_000
-"""CSV tables of up to this many values are formatted by Python's ``repr`` (shortest round-trip
-decimals too): importing pyarrow would take longer than the table (a few tenths of a second)."""
 
 
 class TableError(ValueError):
@@ -162,11 +158,10 @@ def _write(fh: BinaryIO, names, columns, fmt, units, chunk, threads) -> None:
         np.savez(fh, **payload)
         return
     rows = arrays[0].shape[0] if arrays else 0
-    if fmt == "csv" and rows * len(arrays) <= SMALL_TABLE:
+    if fmt == "csv" and all(np.isfinite(a).all() for a in arrays):
         fh.write((",".join(_csv_name(n) for n in names) + "\n").encode())
-        # Adding 0.0 turns -0.0 into 0.0, which readers of the table would take for a sign.
-        lists = [(a + 0.0).tolist() for a in arrays]
-        fh.write("".join(",".join(map(repr, row)) + "\n" for row in zip(*lists, strict=True)).encode())
+        for start in range(0, rows, chunk):
+            fh.write(_csv_text([a[start:start + chunk] for a in arrays]))
         return
     import pyarrow as pa
 
@@ -328,8 +323,7 @@ def write_rows(fh: BinaryIO, names: Sequence[str], rows: Callable[[int], Sequenc
     import multiprocessing
 
     workers = max(1, cpu_count() if processes is None else processes)
-    if (fmt != "csv" or workers < 2 or len(starts) < 2 or "fork" not in multiprocessing.get_all_start_methods()
-            or not _has_orjson()):
+    if fmt != "csv" or workers < 2 or len(starts) < 2 or "fork" not in multiprocessing.get_all_start_methods():
         from serialdyn.streaming import ordered_map
 
         def computed() -> Iterator[Sequence[np.ndarray]]:
@@ -385,31 +379,38 @@ _ROWS: list = []
 # Forked workers read the rows function and the shared slots from this list, inherited at the fork.
 
 
-def _has_orjson() -> bool:
-    import importlib.util
+def _csv_lines(arrays: Sequence[np.ndarray]) -> bytes:
+    """The rows of finite columns as orjson writes a (k, columns) array: ``[[a,b],[c,d]]`` with each
+    row's brackets and commas in place of the CSV's line ends (``b"[["`` + rows + ``b"]]"``)."""
+    import orjson
 
-    return importlib.util.find_spec("orjson") is not None
+    # Adding 0.0 turns -0.0 into 0.0, which readers of the table would take for a sign.
+    block = np.ascontiguousarray(np.column_stack(arrays) + 0.0)
+    return orjson.dumps(block, option=orjson.OPT_SERIALIZE_NUMPY).replace(b"],[", b"\n")
+
+
+def _csv_text(arrays: Sequence[np.ndarray]) -> bytes:
+    """CSV rows of finite columns (k,), each value the shortest decimal that reads back to it."""
+    if not len(arrays[0]):
+        return b""
+    return _csv_lines(arrays)[2:-2] + b"\n"
 
 
 def _csv_rows(start: int, slot: int) -> tuple[int, bytes | int]:
     """The rows from ``start`` as CSV text, put in shared slot ``slot`` (then its length is returned)
     or, when longer than a slot, returned."""
-    import orjson
-
     names, units, rows, shared, capacity = _ROWS
     arrays = _columns(names, list(rows(start)), units)
-    # Adding 0.0 turns -0.0 into 0.0, which readers of the table would take for a sign.
-    block = np.ascontiguousarray(np.column_stack(arrays) + 0.0)
-    if not len(block):
+    if not len(arrays[0]):
         return 0, b""
-    text = orjson.dumps(block, option=orjson.OPT_SERIALIZE_NUMPY).replace(b"],[", b"\n")
+    text = _csv_lines(arrays)
     size = len(text) - 3
     if size > capacity:
-        return len(block), text[2:-2] + b"\n"
+        return len(arrays[0]), text[2:-2] + b"\n"
     at = slot * capacity
     shared[at:at + size - 1] = memoryview(text)[2:-2]
     shared[at + size - 1] = 10
-    return len(block), size
+    return len(arrays[0]), size
 
 
 def _npz_chunks(fh: BinaryIO, names: list[str], chunks: Iterator[list[np.ndarray]],
