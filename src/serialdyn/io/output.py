@@ -423,7 +423,8 @@ class _WriteBehind:
         self._thread.join()
 
 
-def _write(path: Path, content: bytes | Callable[[BinaryIO], object]) -> None:
+def _write(path: Path, content: bytes | Callable[[BinaryIO], object], sync: bool = True) -> None:
+    """Write ``content`` into the new file ``path``; with ``sync``, onto the disk before returning."""
     with open(path, "wb") as fh:
         if callable(content):
             behind = _WriteBehind(fh)
@@ -434,7 +435,29 @@ def _write(path: Path, content: bytes | Callable[[BinaryIO], object]) -> None:
         else:
             fh.write(content)
         fh.flush()
-        os.fsync(fh.fileno())
+        if sync:
+            os.fsync(fh.fileno())
+
+
+def _sync_files(paths: Sequence[Path]) -> None:
+    """fsync every file of ``paths``, several at once: one after the other, each waits for the
+    disk in turn (some 20 ms per file here), while the disk can take them together."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def sync(path: Path) -> None:
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+    with ThreadPoolExecutor(min(SYNC_THREADS, max(1, len(paths)))) as pool:
+        for future in [pool.submit(sync, p) for p in paths]:
+            future.result()
+
+
+SYNC_THREADS = 8
+"""Files an output folder's fsyncs wait for at once."""
 
 
 def claim_folder(out_dir: Path) -> None:
@@ -522,7 +545,7 @@ def write_folder(out_dir: Path, files: Mapping[str, bytes | Callable[[BinaryIO],
             try:
                 staging.mkdir()
                 for i, (name, content) in enumerate(files.items()):
-                    _write(staging / name, content)
+                    _write(staging / name, content, sync=False)
                     if i == 0:
                         _hook("staging")
                 for name in keep:
@@ -530,7 +553,8 @@ def write_folder(out_dir: Path, files: Mapping[str, bytes | Callable[[BinaryIO],
                         _link_tree(target / name, staging / name)
                 from serialdyn import __version__
                 _write(staging / MARKER, f"written by serialdyn {__version__}; the next run into this "
-                                         "folder replaces it whole\n".encode())
+                                         "folder replaces it whole\n".encode(), sync=False)
+                _sync_files([staging / name for name in (*files, MARKER)])
                 _fsync_dir(staging)
                 _hook("staged")
                 _swap(staging, target)
