@@ -83,6 +83,10 @@ STRATEGIES = ("batched", "continuation")
 """How :meth:`NumericalIK.solve` follows a path (see the module's description)."""
 
 NEWTON_ITERATIONS = 12
+
+BOUND_SIZES = 16
+"""Batch sizes for which a solver keeps its recorded kinematics bound to buffers (the coarse pass's
+blocks vary in size; the sizes beyond are bound again)."""
 LM_ITERATIONS = 400
 
 
@@ -580,6 +584,8 @@ class NumericalIK:
         self._z: np.ndarray | None = None
         self._q_ref: np.ndarray | None = None
         self._z_scale = 1.0
+        self._program: V.Program | None = None
+        self._bound: dict = {}
 
     # -- kinematics of the task ------------------------------------------------------------------
     def _state(self, q: np.ndarray, dq=None):
@@ -597,11 +603,41 @@ class NumericalIK:
         if compiled_frames():
             jac, pose = _compiled_frames(self.robot, q, self.point)
             return pose[:, :3, 3], jac[:, :rows][:, :, list(self.active)], pose[:, :3, :3]
-        state = self._state(q)
-        ps = point_state(state, self.point.body, self.r)
-        jac = task_jacobian_of(state, self.point, self.active, self.orientation, n)
-        rot = np.swapaxes(stack_mats([state.a_k0[self.point.body]], n)[:, 0], 1, 2) if self.orientation else None
-        return stack_vecs([ps.position_0], n)[:, 0], jac, rot
+        evaluate = self._bound.get(n)
+        if evaluate is None:
+            if len(self._bound) >= BOUND_SIZES:
+                self._bound.clear()
+            evaluate = self._bound[n] = self._frames_program().bind(n)
+        outputs = evaluate([np.ascontiguousarray(c) for c in q.T[: len(self.bodies)]])
+        values = np.empty((n, len(outputs)))
+        for i, value in enumerate(outputs):
+            values[:, i] = value
+        k = len(self.active)
+        jac = np.swapaxes(values[:, 3: 3 + rows * k].reshape(n, rows // 3, k, 3), 2, 3).reshape(n, rows, k)
+        rot = np.swapaxes(values[:, 3 + rows * k:].reshape(n, 3, 3), 1, 2) if self.orientation else None
+        return values[:, :3], jac, rot
+
+    def _frames_program(self) -> V.Program:
+        """The forward recursion of :meth:`_frames` (eq. 1-7, 15-16) recorded once on traced joint
+        values (:class:`serialdyn._vec.Tape`): the array operations left after the exact zeros and
+        ones of the robot's constant rotations and offsets are skipped, replayed on every batch
+        without the recursion's Python bookkeeping, with the same results bit for bit. Outputs:
+        the point in T0, the Jacobian's linear then angular columns of the active joints, a_k0."""
+        if self._program is None:
+            tape = V.Tape()
+            q = [tape.variable() for _ in self.bodies]
+            zeros = [0] * len(q)
+            state = chain_state(self.bodies, q, zeros, zeros)
+            body = self.point.body
+            columns = jacobian_columns(state, body, self.r)
+            outputs = list(point_state(state, body, self.r).position_0)
+            for part in (0, 1) if self.orientation else (0,):
+                for j in self.active:
+                    outputs += list(columns[j][part])
+            if self.orientation:
+                outputs += [x for row in state.a_k0[body] for x in row]
+            self._program = tape.program(outputs)
+        return self._program
 
     def _evaluate(self, q: np.ndarray, target: PointTarget, scale: float):
         """Weighted task error (N, rows) and Jacobian (N, rows, k) at ``q`` (N, n)."""
