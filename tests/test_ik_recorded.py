@@ -11,7 +11,7 @@ import pytest
 
 import serialdyn.ik as ik
 from serialdyn.ik import BOUND_SIZES, NumericalIK, task_jacobian
-from serialdyn.kinematics import chain_state, point_kinematics
+from serialdyn.kinematics import chain_state, kinematics, point_kinematics
 from serialdyn.model import BodyPoint
 from serialdyn.motion import Motion
 from serialdyn.robots.ttr import TTRParameters, ttr_robot
@@ -62,3 +62,25 @@ def test_the_recorded_frames_are_the_direct_recursion_on_the_ttr_robot(point):
     position, jac, rot = solver._frames(q)
     ref_position, ref_jac, ref_rot = direct(robot, robot.point(point), q, solver.active, True)
     assert np.array_equal(position, ref_position) and np.array_equal(jac, ref_jac) and np.array_equal(rot, ref_rot)
+
+
+@pytest.mark.parametrize("orientation, free_axis", [(False, False), (True, False), (True, True)])
+def test_the_recorded_bias_is_the_direct_recursion_bit_for_bit(orientation, free_axis):
+    robot = ur5_like()
+    tcp = BodyPoint("TCP", 5, robot.points[0].position + np.array([0.01, -0.02, 0.1]))
+    solver = NumericalIK(robot, tcp, orientation=orientation, free_axis=free_axis)
+    rng = np.random.default_rng(8)
+    q, dq = rng.uniform(-np.pi, np.pi, (64, robot.n)), rng.uniform(-2.0, 2.0, (64, robot.n))
+    goal = np.linalg.qr(rng.standard_normal((64, 3, 3)))[0]
+    goal *= np.sign(np.linalg.det(goal))[:, None, None]
+    target = ik.PointTarget(np.arange(64.0), np.zeros((64, 3)), np.zeros((64, 3)), np.zeros((64, 3)),
+                            goal if orientation else None, rng.standard_normal((64, 3)) if orientation else None,
+                            np.zeros((64, 3)) if orientation else None)
+    bias = solver._bias(q, dq, 0.7, target)
+    motion = Motion(np.arange(64.0), q, dq, np.zeros_like(q))
+    acc = point_kinematics(robot, motion, tcp).acceleration_0
+    assert np.array_equal(bias[:, :3], acc)
+    if orientation and not free_axis:
+        kin = kinematics(robot, motion)
+        eps = np.einsum("nji,nj->ni", kin.a_k0[:, 5], kin.epsilon[:, 5])
+        assert np.array_equal(bias[:, 3:], 0.7 * eps)

@@ -41,7 +41,7 @@ import numpy as np
 from serialdyn import _vec as V
 from serialdyn._singular import KERNEL_MODULE, singular_values
 from serialdyn.jacobians import SINGULAR_RTOL, jacobian_columns
-from serialdyn.kinematics import chain_state, point_state, stack_mats, stack_vecs
+from serialdyn.kinematics import chain_state, point_state, stack_vecs
 from serialdyn.model import BodyPoint, JointType, Robot, find_point, joint_units
 from serialdyn.motion.core import Motion
 from serialdyn.motion.paper import ScalarLaw
@@ -584,15 +584,10 @@ class NumericalIK:
         self._z: np.ndarray | None = None
         self._q_ref: np.ndarray | None = None
         self._z_scale = 1.0
-        self._program: V.Program | None = None
+        self._programs: dict[str, V.Program] = {}
         self._bound: dict = {}
 
     # -- kinematics of the task ------------------------------------------------------------------
-    def _state(self, q: np.ndarray, dq=None):
-        cols = [np.ascontiguousarray(c) for c in q.T[: len(self.bodies)]]
-        rates = [np.ascontiguousarray(c) for c in dq.T[: len(self.bodies)]] if dq is not None else [0] * len(cols)
-        return chain_state(self.bodies, cols, rates, [0] * len(cols))
-
     def _frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """The point's position (N, 3) in T0, the task Jacobian (N, 3 or 6, k) before weighting, and
         the orientation of its body (N, 3, 3; columns its axes in T0; None without an orientation
@@ -603,41 +598,60 @@ class NumericalIK:
         if compiled_frames():
             jac, pose = _compiled_frames(self.robot, q, self.point)
             return pose[:, :3, 3], jac[:, :rows][:, :, list(self.active)], pose[:, :3, :3]
-        evaluate = self._bound.get(n)
-        if evaluate is None:
-            if len(self._bound) >= BOUND_SIZES:
-                self._bound.clear()
-            evaluate = self._bound[n] = self._frames_program().bind(n)
-        outputs = evaluate([np.ascontiguousarray(c) for c in q.T[: len(self.bodies)]])
-        values = np.empty((n, len(outputs)))
-        for i, value in enumerate(outputs):
-            values[:, i] = value
+        values = self._replay("frames", q)
         k = len(self.active)
         jac = np.swapaxes(values[:, 3: 3 + rows * k].reshape(n, rows // 3, k, 3), 2, 3).reshape(n, rows, k)
         rot = np.swapaxes(values[:, 3 + rows * k:].reshape(n, 3, 3), 1, 2) if self.orientation else None
         return values[:, :3], jac, rot
 
-    def _frames_program(self) -> V.Program:
-        """The forward recursion of :meth:`_frames` (eq. 1-7, 15-16) recorded once on traced joint
-        values (:class:`serialdyn._vec.Tape`): the array operations left after the exact zeros and
-        ones of the robot's constant rotations and offsets are skipped, replayed on every batch
-        without the recursion's Python bookkeeping, with the same results bit for bit. Outputs:
-        the point in T0, the Jacobian's linear then angular columns of the active joints, a_k0."""
-        if self._program is None:
+    def _replay(self, name: str, q: np.ndarray, dq: np.ndarray | None = None) -> np.ndarray:
+        """The outputs (N, m) of the recorded recursion ``name`` (:meth:`_program`) at ``q`` (and ``dq``)."""
+        n = q.shape[0]
+        evaluate = self._bound.get((name, n))
+        if evaluate is None:
+            if len(self._bound) >= BOUND_SIZES:
+                self._bound.clear()
+            evaluate = self._bound[name, n] = self._program(name).bind(n)
+        columns = [np.ascontiguousarray(c) for c in q.T[: len(self.bodies)]]
+        if dq is not None:
+            columns += [np.ascontiguousarray(c) for c in dq.T[: len(self.bodies)]]
+        outputs = evaluate(columns)
+        values = np.empty((n, len(outputs)))
+        for i, value in enumerate(outputs):
+            values[:, i] = value
+        return values
+
+    def _program(self, name: str) -> V.Program:
+        """The forward recursion (eq. 1-14) recorded once on traced joint values, and rates for
+        ``"bias"`` (:class:`serialdyn._vec.Tape`): the array operations left after the exact zeros
+        and ones of the robot's constant rotations and offsets are skipped, replayed on every batch
+        without the recursion's Python bookkeeping, with the same results bit for bit.
+
+        ``"frames"``: the point in T0, the Jacobian's linear then angular columns of the active joints
+        (eq. 15-16), a_k0. ``"bias"``: the point's acceleration in T0 at ``ddq = 0``, then a_k0,
+        epsilon_k0 and omega_k0 of its body (in the body's frame)."""
+        program = self._programs.get(name)
+        if program is None:
             tape = V.Tape()
             q = [tape.variable() for _ in self.bodies]
             zeros = [0] * len(q)
-            state = chain_state(self.bodies, q, zeros, zeros)
+            dq = [tape.variable() for _ in self.bodies] if name == "bias" else zeros
+            state = chain_state(self.bodies, q, dq, zeros)
             body = self.point.body
-            columns = jacobian_columns(state, body, self.r)
-            outputs = list(point_state(state, body, self.r).position_0)
-            for part in (0, 1) if self.orientation else (0,):
-                for j in self.active:
-                    outputs += list(columns[j][part])
-            if self.orientation:
-                outputs += [x for row in state.a_k0[body] for x in row]
-            self._program = tape.program(outputs)
-        return self._program
+            rotation = [x for row in state.a_k0[body] for x in row]
+            if name == "bias":
+                outputs = [*point_state(state, body, self.r).acceleration_0, *rotation, *state.epsilon[body],
+                           *state.omega[body]]
+            else:
+                columns = jacobian_columns(state, body, self.r)
+                outputs = list(point_state(state, body, self.r).position_0)
+                for part in (0, 1) if self.orientation else (0,):
+                    for j in self.active:
+                        outputs += list(columns[j][part])
+                if self.orientation:
+                    outputs += rotation
+            program = self._programs[name] = tape.program(outputs)
+        return program
 
     def _evaluate(self, q: np.ndarray, target: PointTarget, scale: float):
         """Weighted task error (N, rows) and Jacobian (N, rows, k) at ``q`` (N, n)."""
@@ -673,15 +687,14 @@ class NumericalIK:
         goes with the bias.
         """
         n = q.shape[0]
-        state = self._state(q, dq)
-        ps = point_state(state, self.point.body, self.r)
-        acc = stack_vecs([ps.acceleration_0], n)[:, 0]
+        values = self._replay("bias", q, dq)
+        acc = values[:, :3]
         if not self.orientation:
             return acc
-        a_k0 = stack_mats([state.a_k0[self.point.body]], n)[:, 0]
-        eps = np.einsum("nji,nj->ni", a_k0, stack_vecs([state.epsilon[self.point.body]], n)[:, 0])
+        a_k0 = values[:, 3:12].reshape(n, 3, 3)
+        eps = np.einsum("nji,nj->ni", a_k0, values[:, 12:15])
         if self.free_axis:
-            omega = np.einsum("nji,nj->ni", a_k0, stack_vecs([state.omega[self.point.body]], n)[:, 0])
+            omega = np.einsum("nji,nj->ni", a_k0, values[:, 15:18])
             w_t, _ = target.rates()
             u = target.rotations() @ self._axes[:, :2]
             turn = np.einsum("nik,ni->nk", np.cross(w_t[:, :, None], u, axis=1), omega - w_t)
