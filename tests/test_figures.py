@@ -348,3 +348,35 @@ def test_joint_forces_plot_names_the_actuators():
     assert overlapping_texts(fig) == []
     assert set(ttr_case().plot()) == {"forces", "f10", "f21", "m32"}
 
+
+
+def test_weld_figures_of_a_long_chain_draw_the_twelve_joints_that_matter_and_say_so(tmp_path):
+    """A 20-joint chain: the forces figure has MOST_JOINTS panels (the largest peaks), the joints
+    figure's legend and the powers' name as many (the largest motions and peaks), each title says
+    which; laid out without a warning (warnings are errors here)."""
+    from serialdyn.figures.core import MOST_JOINTS
+    from serialdyn.figures.weld import forces_figure, joints_figure, power_figure
+    from serialdyn.io import load_robot
+    from serialdyn.weld import weld
+    from tests.test_bad_inputs import chain_urdf
+    from tests.test_track_robust import chain_seam
+
+    (tmp_path / "c20.urdf").write_text(chain_urdf(20))
+    robot = load_robot(tmp_path / "c20.urdf")
+    (tmp_path / "seam.toml").write_text(chain_seam(robot, 0.3))
+    run = weld(robot, tmp_path / "seam.toml")
+    peaks = np.abs(run.forces.Q).max(axis=0)
+    fig = forces_figure(run)
+    drawn = [ax.get_ylabel().split(" ")[0] for ax in fig.axes if ax.get_ylabel()]
+    assert len(drawn) == MOST_JOINTS
+    assert min(peaks[robot.actuator_names.index(a)] for a in drawn) >= np.sort(peaks)[-MOST_JOINTS]
+    assert "the 12 of 20 with the largest peaks (all in forces.csv)" in fig.get_suptitle().replace("\n", " ")
+    joints = joints_figure(run)
+    assert len(joints.legends[0].get_texts()) == MOST_JOINTS
+    assert "the 12 of 20 with the largest motions (all in joints.csv)" in joints.get_suptitle().replace("\n", " ")
+    power = power_figure(run)
+    assert [t.get_text() for t in power.axes[0].get_legend().get_texts()][-1] == "total"
+    assert len(power.axes[0].get_legend().get_texts()) == MOST_JOINTS + 1
+    for f in (fig, joints, power):
+        figure_bytes(f, "png")
+        assert overlapping_texts(f) == [] and legends_over_data(f) == []

@@ -277,6 +277,38 @@ DETAIL_CYCLES = 20
 DETAIL_SHOWN = 3.0
 """Weave cycles shown in a detail panel."""
 
+MOST_JOINTS = 12
+"""Most joints or actuators a figure draws one by one (a panel or a legend entry each): beyond it
+panels would be too flat and legends too long to read. The tables hold them all."""
+
+
+def largest(values: np.ndarray, most: int = MOST_JOINTS) -> list[int]:
+    """The columns of ``values`` (N, n) a figure draws: all of them up to ``most``, else the
+    ``most`` of largest magnitude at any sample, in column order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> largest(np.array([[1.0, -5.0, 2.0, 0.5]]), most=2)
+    [1, 2]
+    """
+    n = values.shape[1]
+    if n <= most:
+        return list(range(n))
+    peak = np.abs(values).max(axis=0, initial=0.0)
+    return sorted(int(j) for j in np.argsort(-peak, kind="stable")[:most])
+
+
+def shown_note(shown: list[int], n: int, what: str, table: str) -> str:
+    """The title's note on a figure that draws ``shown`` of ``n`` columns, or ``""``.
+
+    Examples
+    --------
+    >>> shown_note([0, 4], 9, "largest peaks", "forces.csv")
+    'the 2 of 9 with the largest peaks (all in forces.csv)'
+    """
+    return "" if len(shown) == n else f"the {len(shown)} of {n} with the {what} (all in {table})"
+
 
 def detail_window(t: np.ndarray, cycle: float | None, y: np.ndarray) -> tuple[float, float] | None:
     """The time window of a detail panel: ``DETAIL_SHOWN`` weave cycles (``cycle``, s) around the

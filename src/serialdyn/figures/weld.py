@@ -18,9 +18,11 @@ from serialdyn.figures.core import (
     case_title,
     color,
     detail_window,
+    largest,
     legend_outside,
     new_figure,
     series,
+    shown_note,
     time_axis,
     unit_label,
     window,
@@ -132,39 +134,41 @@ def _panel_grid(fig: Figure, rows: int, detail: bool) -> np.ndarray:
     return fig.subplots(rows, 2, squeeze=False, gridspec_kw={"width_ratios": (3, 1)})
 
 
-def _time_panels(run, rows: int, data, labels, title: str, width: float = 6.4, row_height: float = 1.6,
-                 zero: bool = True) -> Figure:
-    """``rows`` panels of ``data[:, j]`` over time, with a detail column where the weave merges."""
+def _time_panels(run, shown: list[int], data, labels, title: str, note: str = "", width: float = 6.4,
+                 row_height: float = 1.6, zero: bool = True) -> Figure:
+    """Panels of ``data[:, j]`` over time for ``j`` in ``shown``, with a detail column where the
+    weave merges; ``note`` is added to the case line of the title."""
     t = run.motion.t
+    rows = len(shown)
     win = _detail_of(run, data[:, int(np.argmax(np.abs(data).max(axis=0)))])
     fig = new_figure(width, row_height * rows + 1.3)
     axes = _panel_grid(fig, rows, win is not None)
     times = _break_times(run)
-    for j in range(rows):
-        ax = axes[j, 0]
+    for row, j in enumerate(shown):
+        ax = axes[row, 0]
         series(ax, t, data[:, j], color=color(j), linewidth=1.2)
         if zero:
             ax.axhline(0.0, color="0.5", linewidth=0.6)
         _event_lines(ax, times)
-        time_axis(ax, t, j == rows - 1)
-        if j < rows - 1:
+        time_axis(ax, t, row == rows - 1)
+        if row < rows - 1:
             ax.tick_params(labelbottom=False)
         ax.set_ylabel(labels[j], fontsize="small")
         if win is not None:
             ax.axvspan(*win, color="0.85", zorder=0)
-            d = axes[j, 1]
+            d = axes[row, 1]
             s = window(t, *win)
             d.plot(t[s], data[s, j], color=color(j), linewidth=1.2)
             d.set_xlim(*win)
             d.grid(True, alpha=0.3)
             d.xaxis.set_major_locator(MaxNLocator(3))
-            if j == 0:
+            if row == 0:
                 d.set_title(f"detail: {DETAIL_SHOWN:g} weave cycles", fontsize="small")
-            if j < rows - 1:
+            if row < rows - 1:
                 d.tick_params(labelbottom=False)
             else:
                 d.set_xlabel("t [s]")
-    case_title(fig, title, case_text(run))
+    case_title(fig, title, "; ".join(x for x in (case_text(run), note) if x))
     return fig
 
 
@@ -181,7 +185,8 @@ def joints_figure(run) -> Figure:
     the joints of that unit overlaid in their colours, with a detail of a few weave cycles beside
     each where the weave merges into a band (mid-weld). Values are drawn as the change from the start,
     ``q - q(0)``, and the legend gives each joint's ``q(0)``: joints far apart in value share a panel
-    and keep their motion readable.
+    and keep their motion readable. Of more than :data:`~serialdyn.figures.core.MOST_JOINTS` joints,
+    those that move most, and the title says so.
 
     Examples
     --------
@@ -195,7 +200,9 @@ def joints_figure(run) -> Figure:
     """
     m, robot = run.motion, run.robot
     units = joint_units(robot).position
-    groups = _unit_groups(units)
+    shown = largest(m.q - m.q[0])
+    groups = [(unit, [j for j in joints if j in shown]) for unit, joints in _unit_groups(units)]
+    groups = [(unit, joints) for unit, joints in groups if joints]
     orders = ((m.q - m.q[0], "q - q(0)", ""), (m.dq, "dq", "/s"), (m.ddq, "ddq", "/s^2"))
     rows = len(orders) * len(groups)
     t = m.t
@@ -237,15 +244,18 @@ def joints_figure(run) -> Figure:
             r += 1
     # Rounding leaves values of order 1e-17 where a joint starts at 0: they would print as noise.
     q0 = np.where(np.abs(m.q[0]) < 1e-12, 0.0, m.q[0])
-    labels = [f"{name}, q(0) = {q0[j]:.4g} {units[j]}" for j, name in enumerate(robot.joint_names)]
-    fig.legend([handles[j] for j in range(robot.n)], labels, loc="outside lower center", ncols=min(3, robot.n),
+    labels = [f"{robot.joint_names[j]}, q(0) = {q0[j]:.4g} {units[j]}" for j in shown]
+    fig.legend([handles[j] for j in shown], labels, loc="outside lower center", ncols=min(3, len(shown)),
                fontsize="small")
-    case_title(fig, "Joint motion along the weld", case_text(run))
+    note = shown_note(shown, robot.n, "largest motions", "joints.csv")
+    case_title(fig, "Joint motion along the weld", "; ".join(x for x in (case_text(run), note) if x))
     return fig
 
 
 def forces_figure(run) -> Figure:
-    """Actuator forces and torques over time, one panel each, labelled by actuator and unit.
+    """Actuator forces and torques over time, one panel each, labelled by actuator and unit; of more
+    than :data:`~serialdyn.figures.core.MOST_JOINTS` actuators, those of the largest peaks, and the
+    title says so.
 
     Examples
     --------
@@ -257,11 +267,15 @@ def forces_figure(run) -> Figure:
     robot = run.robot
     names, units = robot.actuator_names, joint_units(robot).force
     labels = [unit_label(a, u) for a, u in zip(names, units, strict=True)]
-    return _time_panels(run, robot.n, run.forces.Q, labels, "Actuator forces and torques along the weld")
+    shown = largest(run.forces.Q)
+    return _time_panels(run, shown, run.forces.Q, labels, "Actuator forces and torques along the weld",
+                        shown_note(shown, robot.n, "largest peaks", "forces.csv"))
 
 
 def power_figure(run) -> Figure:
-    """Actuator powers ``Q dq`` and their sum over time; the legend beside the axes.
+    """Actuator powers ``Q dq`` and their sum over time; the legend beside the axes. Of more than
+    :data:`~serialdyn.figures.core.MOST_JOINTS` actuators, those of the largest peaks (the sum is of
+    them all), and the title says so.
 
     Examples
     --------
@@ -272,16 +286,18 @@ def power_figure(run) -> Figure:
     ('power Q dq [W]', 'Actuator powers along the weld')
     """
     t, power = run.motion.t, run.sizing.power
+    shown = largest(power)
     fig = new_figure(7.4, 4.2)
     ax = fig.subplots()
-    for j, name in enumerate(run.robot.actuator_names):
-        series(ax, t, power[:, j], color=color(j), linewidth=1.0, label=name)
+    for j in shown:
+        series(ax, t, power[:, j], color=color(j), linewidth=1.0, label=run.robot.actuator_names[j])
     series(ax, t, power.sum(axis=1), color="k", linewidth=1.3, linestyle="--", label="total")
     ax.axhline(0.0, color="0.5", linewidth=0.6)
     ax.set_ylabel("power Q dq [W]")
     time_axis(ax, t, True)
     legend_outside(ax)
-    case_title(fig, "Actuator powers along the weld", case_text(run))
+    note = shown_note(shown, run.robot.n, "largest peaks", "forces.csv")
+    case_title(fig, "Actuator powers along the weld", "; ".join(x for x in (case_text(run), note) if x))
     return fig
 
 
