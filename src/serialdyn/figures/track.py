@@ -11,6 +11,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from serialdyn.figures.core import (
+    MOST_JOINTS,
     FigureJob,
     case_title,
     color,
@@ -72,9 +73,10 @@ def deviation_figure(r) -> Figure:
     return fig
 
 
-FORCE_PANELS = 12
-"""Most actuators drawn in the forces figure, one panel each: beyond it the panels would be too
-flat to read (and the figure costs its drawing time per panel). The others are in track.csv."""
+FORCE_PANELS = MOST_JOINTS
+"""Most actuators drawn in the forces figure, one panel each (the figures' one rule): beyond it the
+panels would be too flat to read (and the figure costs its drawing time per panel). The others are
+in track.csv."""
 
 
 def shown_actuators(r, panels: int = FORCE_PANELS) -> list[int]:
