@@ -33,11 +33,13 @@ An unreachable point, a joint beyond its limits or a singular Jacobian stops the
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 
 import numpy as np
 
 from serialdyn import _vec as V
+from serialdyn._singular import KERNEL_MODULE, singular_values
 from serialdyn.jacobians import SINGULAR_RTOL, jacobian_columns
 from serialdyn.kinematics import chain_state, point_state, stack_mats, stack_vecs
 from serialdyn.model import BodyPoint, JointType, Robot, find_point, joint_units
@@ -379,13 +381,50 @@ def task_jacobian(robot: Robot, point: BodyPoint, q: np.ndarray, active: tuple[i
      [ 0.        1.        0.      ]
      [ 0.        0.        0.044328]]
     """
+    if compiled_frames():
+        return _compiled_frames(robot, q, point)[0][:, : 6 if orientation else 3][:, :, list(active)]
     cols = [np.ascontiguousarray(c) for c in q.T[: point.body + 1]]
     zeros = [0] * len(cols)
     state = chain_state(robot.bodies[: point.body + 1], cols, zeros, zeros)
-    return _jacobian(state, point, active, orientation, q.shape[0])
+    return task_jacobian_of(state, point, active, orientation, q.shape[0])
 
 
-def _jacobian(state, point: BodyPoint, active, orientation: bool, n: int) -> np.ndarray:
+def compiled_frames() -> bool:
+    """Whether the poses and Jacobians of the solver come from the compiled kernel
+    (:func:`serialdyn.dynamics.single.jacobian`) rather than the vectorised recursion: where numba is
+    installed and its kernels are already loaded in this process (by the compiled dynamics, a
+    controller). The solver does not load them itself: numba's import and the kernels' cache cost a
+    new process about 0.65 s of CPU, more than they save on a 50k-sample seam (about 0.1 s)."""
+    if KERNEL_MODULE not in sys.modules:
+        return False
+    from serialdyn.dynamics.single import compiled
+
+    return compiled()
+
+
+def _compiled_frames(robot: Robot, q: np.ndarray, point: BodyPoint) -> tuple[np.ndarray, np.ndarray]:
+    """The geometric Jacobian (N, 6, n) and pose (N, 4, 4) of ``point`` at ``q`` (N, n), compiled."""
+    from serialdyn.dynamics.single import _frames
+
+    return _frames(robot, np.asarray(q, dtype=float), point)
+
+
+def task_jacobian_of(state, point: BodyPoint, active, orientation: bool, n: int) -> np.ndarray:
+    """:func:`task_jacobian` from the chain's state at N samples (:func:`serialdyn.kinematics.chain_state`
+    of at least the bodies up to the point's), which other quantities of the motion share.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from serialdyn.ik import task_jacobian, task_jacobian_of
+    >>> from serialdyn.kinematics import chain_state
+    >>> from serialdyn.robots.ttr import ttr_robot
+    >>> robot, q = ttr_robot(), np.array([[0.1, 0.2, 0.3]])
+    >>> state = chain_state(robot.bodies, list(q.T), [0, 0, 0], [0, 0, 0])
+    >>> G = robot.point("G")
+    >>> np.array_equal(task_jacobian_of(state, G, (0, 1, 2), True, 1), task_jacobian(robot, G, q, (0, 1, 2), True))
+    True
+    """
     columns = jacobian_columns(state, point.body, V.as_vec(point.position))
     lin = np.swapaxes(stack_vecs([columns[j][0] for j in active], n), 1, 2)
     if not orientation:
@@ -431,7 +470,7 @@ def _pseudo_inverse_solver(a: np.ndarray, lu: bool):
 
 
 def _conditioning(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    sv = np.linalg.svd(jac, compute_uv=False)
+    sv = singular_values(jac)
     ratio = np.divide(sv[:, -1], sv[:, 0], out=np.zeros(sv.shape[0]), where=sv[:, 0] > 0)
     return ratio, np.prod(sv, axis=1)
 
@@ -548,15 +587,27 @@ class NumericalIK:
         rates = [np.ascontiguousarray(c) for c in dq.T[: len(self.bodies)]] if dq is not None else [0] * len(cols)
         return chain_state(self.bodies, cols, rates, [0] * len(cols))
 
-    def _evaluate(self, q: np.ndarray, target: PointTarget, scale: float):
-        """Weighted task error (N, rows) and Jacobian (N, rows, k) at ``q`` (N, n)."""
+    def _frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """The point's position (N, 3) in T0, the task Jacobian (N, 3 or 6, k) before weighting, and
+        the orientation of its body (N, 3, 3; columns its axes in T0; None without an orientation
+        task) at ``q`` (N, n): by the compiled kernel where numba is installed, by the vectorised
+        recursion otherwise (the same to rounding)."""
         n = q.shape[0]
+        rows = 6 if self.orientation else 3
+        if compiled_frames():
+            jac, pose = _compiled_frames(self.robot, q, self.point)
+            return pose[:, :3, 3], jac[:, :rows][:, :, list(self.active)], pose[:, :3, :3]
         state = self._state(q)
         ps = point_state(state, self.point.body, self.r)
-        err = target.position - stack_vecs([ps.position_0], n)[:, 0]
-        jac = _jacobian(state, self.point, self.active, self.orientation, n)
+        jac = task_jacobian_of(state, self.point, self.active, self.orientation, n)
+        rot = np.swapaxes(stack_mats([state.a_k0[self.point.body]], n)[:, 0], 1, 2) if self.orientation else None
+        return stack_vecs([ps.position_0], n)[:, 0], jac, rot
+
+    def _evaluate(self, q: np.ndarray, target: PointTarget, scale: float):
+        """Weighted task error (N, rows) and Jacobian (N, rows, k) at ``q`` (N, n)."""
+        position, jac, rot = self._frames(q)
+        err = target.position - position
         if self.orientation:
-            rot = np.swapaxes(stack_mats([state.a_k0[self.point.body]], n)[:, 0], 1, 2)
             goal = target.rotations()
             if self.free_axis:
                 # The rotation vector that turns the body's torch axis onto the target's, and the angular
@@ -1032,5 +1083,5 @@ def add_joint_weave(motion: Motion, joint: int, weave: ScalarLaw) -> Motion:
 
 __all__ = [
     "IKError", "IKSolution", "NumericalIK", "PointTarget", "active_joints", "add_joint_weave", "check_limits",
-    "damped_step", "redundancy_cost", "rotation_vector", "task_jacobian",
+    "damped_step", "redundancy_cost", "rotation_vector", "task_jacobian", "task_jacobian_of",
 ]
