@@ -235,6 +235,8 @@ class Uniformity:
     (1.0, 0.0, 3.0, 0.408)
     >>> uneven.describe()
     'max/min 3, CV 40.8 %'
+    >>> Uniformity.of([0.0, 2.0, 4.0]).describe()
+    'some cells get none, CV 81.6 %'
     """
 
     ratio: float
@@ -248,7 +250,8 @@ class Uniformity:
         return cls(ratio, float(v.std()) / mean if mean > 0 else math.inf)
 
     def describe(self) -> str:
-        return f"max/min {self.ratio:.4g}, CV {100 * self.cv:.3g} %"
+        spread = "some cells get none" if math.isinf(self.ratio) else f"max/min {self.ratio:.4g}"
+        return f"{spread}, CV {100 * self.cv:.3g} %"
 
 
 @dataclass(frozen=True)
