@@ -18,11 +18,6 @@ from serialdyn.robots.ttr import TTRParameters, ttr_robot
 from tests.weld_robots import ur5_like
 
 
-@pytest.fixture(autouse=True)
-def numpy_frames(monkeypatch):
-    monkeypatch.setattr(ik, "compiled_frames", lambda: False)
-
-
 def direct(robot, point, q, active, orientation):
     zeros = np.zeros_like(q)
     kin = point_kinematics(robot, Motion(np.arange(q.shape[0], dtype=float), q, zeros, zeros), point)

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from serialdyn._singular import singular_values
 from serialdyn.jacobians import SINGULAR_RTOL, Singularities
 from serialdyn.model import Robot, joint_units
 from serialdyn.motion.core import Motion
@@ -345,7 +344,7 @@ def manipulability(jacobian: np.ndarray, t: np.ndarray, rtol: float = SINGULAR_R
     array([3.])
     """
     # One SVD gives both the product of the singular values and the ratio of singularities().
-    sv = singular_values(jacobian)
+    sv = np.linalg.svd(jacobian, compute_uv=False)
     largest = sv[:, 0]
     ratio = np.divide(sv[:, -1], largest, out=np.zeros_like(largest), where=largest > 0)
     t = np.asarray(t)

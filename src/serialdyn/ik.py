@@ -33,13 +33,11 @@ An unreachable point, a joint beyond its limits or a singular Jacobian stops the
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass
 
 import numpy as np
 
 from serialdyn import _vec as V
-from serialdyn._singular import KERNEL_MODULE, singular_values
 from serialdyn.jacobians import SINGULAR_RTOL, jacobian_columns
 from serialdyn.kinematics import chain_state, point_state, stack_vecs
 from serialdyn.model import BodyPoint, JointType, Robot, find_point, joint_units
@@ -385,32 +383,10 @@ def task_jacobian(robot: Robot, point: BodyPoint, q: np.ndarray, active: tuple[i
      [ 0.        1.        0.      ]
      [ 0.        0.        0.044328]]
     """
-    if compiled_frames():
-        return _compiled_frames(robot, q, point)[0][:, : 6 if orientation else 3][:, :, list(active)]
     cols = [np.ascontiguousarray(c) for c in q.T[: point.body + 1]]
     zeros = [0] * len(cols)
     state = chain_state(robot.bodies[: point.body + 1], cols, zeros, zeros)
     return task_jacobian_of(state, point, active, orientation, q.shape[0])
-
-
-def compiled_frames() -> bool:
-    """Whether the poses and Jacobians of the solver come from the compiled kernel
-    (:func:`serialdyn.dynamics.single.jacobian`) rather than the vectorised recursion: where numba is
-    installed and its kernels are already loaded in this process (by the compiled dynamics, a
-    controller). The solver does not load them itself: numba's import and the kernels' cache cost a
-    new process about 0.65 s of CPU, more than they save on a 50k-sample seam (about 0.1 s)."""
-    if KERNEL_MODULE not in sys.modules:
-        return False
-    from serialdyn.dynamics.single import compiled
-
-    return compiled()
-
-
-def _compiled_frames(robot: Robot, q: np.ndarray, point: BodyPoint) -> tuple[np.ndarray, np.ndarray]:
-    """The geometric Jacobian (N, 6, n) and pose (N, 4, 4) of ``point`` at ``q`` (N, n), compiled."""
-    from serialdyn.dynamics.single import _frames
-
-    return _frames(robot, np.asarray(q, dtype=float), point)
 
 
 def task_jacobian_of(state, point: BodyPoint, active, orientation: bool, n: int) -> np.ndarray:
@@ -474,7 +450,7 @@ def _pseudo_inverse_solver(a: np.ndarray, lu: bool):
 
 
 def _conditioning(jac: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    sv = singular_values(jac)
+    sv = np.linalg.svd(jac, compute_uv=False)
     ratio = np.divide(sv[:, -1], sv[:, 0], out=np.zeros(sv.shape[0]), where=sv[:, 0] > 0)
     return ratio, np.prod(sv, axis=1)
 
@@ -591,13 +567,9 @@ class NumericalIK:
     def _frames(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """The point's position (N, 3) in T0, the task Jacobian (N, 3 or 6, k) before weighting, and
         the orientation of its body (N, 3, 3; columns its axes in T0; None without an orientation
-        task) at ``q`` (N, n): by the compiled kernel where numba is installed, by the vectorised
-        recursion otherwise (the same to rounding)."""
+        task) at ``q`` (N, n), by the recorded recursion."""
         n = q.shape[0]
         rows = 6 if self.orientation else 3
-        if compiled_frames():
-            jac, pose = _compiled_frames(self.robot, q, self.point)
-            return pose[:, :3, 3], jac[:, :rows][:, :, list(self.active)], pose[:, :3, :3]
         values = self._replay("frames", q)
         k = len(self.active)
         jac = np.swapaxes(values[:, 3: 3 + rows * k].reshape(n, rows // 3, k, 3), 2, 3).reshape(n, rows, k)
