@@ -42,7 +42,7 @@ from serialdyn.dynamics import METHODS, Method, virtual_powers
 from serialdyn.dynamics.compiled import compiled_forces, compiled_inverse_dynamics
 from serialdyn.dynamics.powers import recorded_operations
 from serialdyn.motion import Motion
-from serialdyn.parallel import cpu_count
+from serialdyn.parallel import cpu_count, keep_freed_memory
 from serialdyn.robots.ttr import TTRParameters, ttr_motion_at, ttr_robot
 
 GIB = 1024**3
@@ -415,7 +415,8 @@ def _one_numba_thread(wanted: bool):
     return context() if _numba_threads(wanted) is not None else contextlib.nullcontext()
 
 
-def _growth_points(robot, motion: Motion, codegen, config: Config, compiled_only: bool = False) -> list[dict]:
+def _growth_jobs(robot, motion: Motion, codegen, config: Config, compiled_only: bool = False) -> list[dict]:
+    """The timed jobs of one chain (each warmed up once), with what its points record."""
     q, dq, ddq = motion.q, motion.dq, motion.ddq
     builds: dict[str, float] = {}
     jobs = []
@@ -444,25 +445,18 @@ def _growth_points(robot, motion: Motion, codegen, config: Config, compiled_only
     if Method.COMPILED in METHODS:
         parallel.append(Job(COMPILED, True, "q, dq, ddq", 2, lambda k: compiled_forces(robot, q, dq, ddq, threads=2)))
     scale = float(np.abs(reference).max())
-    points = []
-
-    def measure(job: Job, clock: Callable[[], float]) -> None:
-        job.run(motion.samples)
-        times, forces = _timed(lambda job=job: job.run(motion.samples), config.repeats, clock=clock)
-        ns = float(np.min(times)) / motion.samples * 1e9
-        points.append({"joints": robot.n, "method": job.method, "threads": job.threads, "ns": ns,
-                       "rel_diff": float(np.abs(forces - reference).max()) / scale,
-                       "build_s": builds.get(job.method),
-                       "operations": recorded_operations(robot) if job.method == RECURSION else None})
-
+    out = []
     # One thread: CPU time of the process, which other work on a shared machine does not inflate as
     # it does wall time (the straight-line fits of cost against joints read this); two threads: wall.
-    with _one_numba_thread(config.numba):
-        for job in jobs:
-            measure(job, time.process_time)
-    for job in parallel:
-        measure(job, time.perf_counter)
-    return points
+    for job, clock in [*((j, time.process_time) for j in jobs), *((j, time.perf_counter) for j in parallel)]:
+        with _one_numba_thread(config.numba if job.threads == 1 else False):
+            forces = job.run(motion.samples)
+        out.append({"job": job, "clock": clock, "samples": motion.samples, "best": math.inf,
+                    "point": {"joints": robot.n, "method": job.method, "threads": job.threads,
+                              "rel_diff": float(np.abs(forces - reference).max()) / scale,
+                              "build_s": builds.get(job.method),
+                              "operations": recorded_operations(robot) if job.method == RECURSION else None}})
+    return out
 
 
 def growth_case(config: Config, compiled_only: bool = False) -> dict:
@@ -472,14 +466,28 @@ def growth_case(config: Config, compiled_only: bool = False) -> dict:
     ``build_s`` is the time to record the recursion or to load or generate the kernel. The
     compiled recursion and Pinocchio also run on 2 threads (points with ``threads`` 2, wall time, best
     of the repeats, not fitted). ``compiled_only``: the compiled recursion and Pinocchio alone (the
-    rows of ``python -m benchmarks.recursion``)."""
+    rows of ``python -m benchmarks.recursion``).
+
+    The repeats go in rounds over every chain and method, each round timing each once: a spell of
+    other work on the machine then falls on one run of several points, not on every run of one (a
+    point kept its best of consecutive runs before, and one such spell could take a point off the
+    line). The heap keeps freed memory (as the library's long runs do), so that a point is not the
+    cost of faulting in fresh pages."""
+    keep_freed_memory()
     rng = np.random.default_rng(config.seed)
     codegen = None if compiled_only else _codegen()
-    points = []
+    entries = []
     for n in config.growth_joints:
         robot = models.random_chain(rng, n)
-        points += _growth_points(robot, models.sine_motion(rng, n, config.growth_samples), codegen, config,
-                                 compiled_only)
+        entries += _growth_jobs(robot, models.sine_motion(rng, n, config.growth_samples), codegen, config,
+                                compiled_only)
+    for _ in range(config.repeats):
+        for e in entries:
+            with _one_numba_thread(config.numba if e["job"].threads == 1 else False):
+                start = e["clock"]()
+                e["job"].run(e["samples"])
+                e["best"] = min(e["best"], e["clock"]() - start)
+    points = [{**e["point"], "ns": e["best"] / e["samples"] * 1e9} for e in entries]
     fits = {}
     single = [p for p in points if p.get("threads", 1) == 1]
     for method in dict.fromkeys(p["method"] for p in single):
