@@ -471,8 +471,8 @@ def growth_case(config: Config, compiled_only: bool = False) -> dict:
     The repeats go in rounds over every chain and method, each round timing each once: a spell of
     other work on the machine then falls on one run of several points, not on every run of one (a
     point kept its best of consecutive runs before, and one such spell could take a point off the
-    line). The heap keeps freed memory (as the library's long runs do), so that a point is not the
-    cost of faulting in fresh pages."""
+    line). The heap keeps freed memory (see :func:`run`), so that a point is not the cost of
+    faulting in fresh pages."""
     keep_freed_memory()
     rng = np.random.default_rng(config.seed)
     codegen = None if compiled_only else _codegen()
@@ -647,7 +647,15 @@ def failures(result: dict) -> list[dict]:
 
 
 def run(config: Config, progress: Callable[[str], None] = lambda _: None) -> dict:
-    """All cases; the result as plain data (JSON-ready)."""
+    """All cases; the result as plain data (JSON-ready).
+
+    The heap keeps the memory it frees (:func:`serialdyn.parallel.keep_freed_memory`, as the
+    library's long runs do), for every row, ours and the peers': each run allocates its result
+    again, and on this virtual machine a page returned to the system and faulted in afresh costs so
+    much that the Panda row of the compiled recursion on 2 threads measured 387 ns/sample with the
+    default heap, 154 ns with this one (Pinocchio 573 and 496 ns): the figures are the dynamics'
+    cost, not the hypervisor's."""
+    keep_freed_memory()
     result: dict = {"config": dataclasses.asdict(config), "environment": environment(config)}
     progress("ttr")
     rows = ttr_case(config)
