@@ -155,21 +155,35 @@ def _time_panels(run, shown: list[int], data, labels, title: str, note: str = ""
             ax.tick_params(labelbottom=False)
         ax.set_ylabel(labels[j], fontsize="small")
         if win is not None:
-            ax.axvspan(*win, color="0.85", zorder=0)
-            d = axes[row, 1]
-            s = window(t, *win)
-            d.plot(t[s], data[s, j], color=color(j), linewidth=1.2)
-            d.set_xlim(*win)
-            d.grid(True, alpha=0.3)
-            d.xaxis.set_major_locator(MaxNLocator(3))
-            if row == 0:
-                d.set_title(f"detail: {DETAIL_SHOWN:g} weave cycles", fontsize="small")
-            if row < rows - 1:
-                d.tick_params(labelbottom=False)
-            else:
-                d.set_xlabel("t [s]")
-    case_title(fig, title, "; ".join(x for x in (case_text(run), note) if x))
+            _detail(ax, axes[row, 1], t, win, [(data[:, j], color(j))], row, rows, 1.2)
+    case_title(fig, title, _case(run, note))
     return fig
+
+
+def _detail(ax, d, t: np.ndarray, win: tuple[float, float], lines, row: int, rows: int, linewidth: float,
+            y_ticks: int | None = None) -> None:
+    """The detail panel ``d`` of row ``row`` beside ``ax``: ``win`` shaded on ``ax``, and each
+    ``(y, colour)`` of ``lines`` drawn over ``win`` on ``d``."""
+    ax.axvspan(*win, color="0.85", zorder=0)
+    s = window(t, *win)
+    for y, c in lines:
+        d.plot(t[s], y[s], color=c, linewidth=linewidth)
+    d.set_xlim(*win)
+    d.grid(True, alpha=0.3)
+    d.xaxis.set_major_locator(MaxNLocator(3))
+    if y_ticks is not None:
+        d.yaxis.set_major_locator(MaxNLocator(y_ticks))
+    if row == 0:
+        d.set_title(f"detail: {DETAIL_SHOWN:g} weave cycles", fontsize="small")
+    if row < rows - 1:
+        d.tick_params(labelbottom=False)
+    else:
+        d.set_xlabel("t [s]")
+
+
+def _case(run, note: str) -> str:
+    """The case line of a figure's title, with ``note`` (which columns it draws) where there is one."""
+    return "; ".join(x for x in (case_text(run), note) if x)
 
 
 def _unit_groups(units: tuple[str, ...]) -> list[tuple[str, list[int]]]:
@@ -212,7 +226,6 @@ def joints_figure(run) -> Figure:
     fig = new_figure(9.6 if win is not None else 7.6, 1.55 * rows + 1.9)
     axes = _panel_grid(fig, rows, win is not None)
     times = _break_times(run)
-    s = window(t, *win) if win is not None else None
     handles = {}
     r = 0
     for data, head, suffix in orders:
@@ -227,20 +240,7 @@ def joints_figure(run) -> Figure:
                 ax.tick_params(labelbottom=False)
             ax.set_ylabel(f"{head} [{unit}{suffix}]", fontsize="small")
             if win is not None:
-                ax.axvspan(*win, color="0.85", zorder=0)
-                d = axes[r, 1]
-                for j in joints:
-                    d.plot(t[s], data[s, j], color=color(j), linewidth=1.0)
-                d.set_xlim(*win)
-                d.grid(True, alpha=0.3)
-                d.xaxis.set_major_locator(MaxNLocator(3))
-                d.yaxis.set_major_locator(MaxNLocator(4))
-                if r == 0:
-                    d.set_title(f"detail: {DETAIL_SHOWN:g} weave cycles", fontsize="small")
-                if r < rows - 1:
-                    d.tick_params(labelbottom=False)
-                else:
-                    d.set_xlabel("t [s]")
+                _detail(ax, axes[r, 1], t, win, [(data[:, j], color(j)) for j in joints], r, rows, 1.0, y_ticks=4)
             r += 1
     # Rounding leaves values of order 1e-17 where a joint starts at 0: they would print as noise.
     q0 = np.where(np.abs(m.q[0]) < 1e-12, 0.0, m.q[0])
@@ -248,7 +248,7 @@ def joints_figure(run) -> Figure:
     fig.legend([handles[j] for j in shown], labels, loc="outside lower center", ncols=min(3, len(shown)),
                fontsize="small")
     note = shown_note(shown, robot.n, "largest motions", "joints.csv")
-    case_title(fig, "Joint motion along the weld", "; ".join(x for x in (case_text(run), note) if x))
+    case_title(fig, "Joint motion along the weld", _case(run, note))
     return fig
 
 
@@ -297,7 +297,7 @@ def power_figure(run) -> Figure:
     time_axis(ax, t, True)
     legend_outside(ax)
     note = shown_note(shown, run.robot.n, "largest peaks", "forces.csv")
-    case_title(fig, "Actuator powers along the weld", "; ".join(x for x in (case_text(run), note) if x))
+    case_title(fig, "Actuator powers along the weld", _case(run, note))
     return fig
 
 
