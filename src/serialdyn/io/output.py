@@ -357,13 +357,17 @@ def recover(target: Path) -> None:
         _remove(path)
 
 
+def _fsync_path(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
 def _fsync_dir(path: Path) -> None:
     with contextlib.suppress(OSError):
-        fd = os.open(path, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
+        _fsync_path(path)
 
 
 WRITE_BEHIND = 64 << 20
@@ -444,15 +448,8 @@ def _sync_files(paths: Sequence[Path]) -> None:
     disk in turn (some 20 ms per file here), while the disk can take them together."""
     from concurrent.futures import ThreadPoolExecutor
 
-    def sync(path: Path) -> None:
-        fd = os.open(path, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-
     with ThreadPoolExecutor(min(SYNC_THREADS, max(1, len(paths)))) as pool:
-        for future in [pool.submit(sync, p) for p in paths]:
+        for future in [pool.submit(_fsync_path, p) for p in paths]:
             future.result()
 
 
