@@ -11,6 +11,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from serialdyn import ik
 from serialdyn.ik import COARSE_STRIDE, DLS_DAMPING, IKError, NumericalIK, PointTarget, damped_step
 from serialdyn.model import Body, BodyPoint
 from serialdyn.motion import Motion
@@ -18,6 +19,7 @@ from serialdyn.motion.seamfile import load_weld
 from serialdyn.motion.timelaws import sample_times
 from serialdyn.motion.torch import torch_frames
 from serialdyn.motion.weaving import weld_path
+from serialdyn.parallel import limit_threads
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
 from tests.helpers import RTOL_METHODS, assert_rel_close
 from tests.test_ik import UR5_START, shifted_ttr_motion, target_of, weld_target
@@ -173,3 +175,31 @@ def test_a_damped_step_is_the_pseudo_inverse_step_to_the_damping_times_the_squar
 def test_an_unknown_strategy_is_refused():
     with pytest.raises(ValueError, match=r"strategy='fast': expected one of batched, continuation"):
         NumericalIK(ur5_like(), strategy="fast")
+
+
+@pytest.fixture
+def small_chunks(monkeypatch):
+    """Chunks of 97 samples: the batched Newton pass solves a seam of some hundreds of samples in
+    many chunks, side by side on the CPUs, as it solves a long seam in chunks of 8192."""
+    monkeypatch.setattr(ik, "NEWTON_CHUNK", 97)
+
+
+def test_chunks_solved_side_by_side_give_the_motion_of_one_thread_bit_for_bit(small_chunks):
+    robot = ur5_like()
+    target, options = seam_target(robot, "line_zigzag", 200.0)
+    assert target.t.size > 8 * ik.NEWTON_CHUNK
+    threaded = NumericalIK(robot, **options).solve(target)
+    with limit_threads(1):
+        alone = NumericalIK(robot, **options).solve(target)
+    for name in ("q", "dq", "ddq"):
+        assert np.array_equal(getattr(threaded.motion, name), getattr(alone.motion, name)), name
+    for name in ("ratio", "manipulability", "residual"):
+        assert np.array_equal(getattr(threaded, name), getattr(alone, name)), name
+    assert_same_solution(threaded, NumericalIK(robot, strategy="continuation", **options).solve(target))
+
+
+def test_chunks_solved_side_by_side_stop_where_the_continuation_does(small_chunks):
+    target = weld_target(length=1.5, weave=False, t=np.linspace(0.0, 76.0, 1200))
+    batched, reference = stops(ur5_like(), target, initial=UR5_START)
+    assert reference.sample > 3 * ik.NEWTON_CHUNK
+    assert_same_stop(batched, reference)

@@ -155,3 +155,28 @@ def test_claiming_a_folder_serialdyn_did_not_write_is_refused(tmp_path):
     with pytest.raises(OutputError, match="not written by serialdyn"):
         output.claim_folder(tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine.txt"]
+
+
+def test_files_made_while_the_first_are_written_join_them_and_a_name_given_twice_is_refused(tmp_path):
+    out = tmp_path / "run"
+    seen = []
+
+    def figures() -> dict[str, bytes]:
+        seen.extend(sorted(p.name for p in out.parent.iterdir() if ".staging-" in p.name))
+        return {"b.png": b"drawn meanwhile"}
+
+    written = write_folder(out, files("tables", 2), then=figures)
+    assert [p.name for p in written] == ["f0.txt", "f1.txt", "b.png"]
+    assert contents(out) == files("tables", 2) | {"b.png": b"drawn meanwhile"}
+    assert len(seen) == 1, "the later files are asked for while the first wait in the staging folder"
+    with pytest.raises(ValueError, match=r"'f0\.txt': given twice"):
+        write_folder(out, files("new", 2), then=lambda: {"f0.txt": b"again"})
+    assert contents(out) == files("tables", 2) | {"b.png": b"drawn meanwhile"}
+    assert beside(out) == []
+
+
+def test_a_large_file_written_through_in_pieces_holds_its_bytes(tmp_path, monkeypatch):
+    monkeypatch.setattr(output, "WRITE_THROUGH", 4096)
+    big = os.urandom(5 * 4096 + 123)
+    write_folder(tmp_path / "run", {"big.csv": big, "small.md": b"# run\n"})
+    assert contents(tmp_path / "run") == {"big.csv": big, "small.md": b"# run\n"}

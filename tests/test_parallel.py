@@ -74,3 +74,62 @@ def test_batches_cover_the_variants_in_order_and_shrink_towards_the_end(n, worke
         for k in lengths:
             assert k <= max(1, left // (TASKS_PER_WORKER * workers)), "a batch takes at most its share of what is left"
             left -= k
+
+
+def test_ordered_map_yields_in_order_and_an_early_stop_waits_for_the_items_started():
+    import time
+
+    from serialdyn.parallel import ordered_map
+
+    done = []
+
+    def slow_square(x: int) -> int:
+        time.sleep(0.01 * (5 - x % 5))
+        done.append(x)
+        return x * x
+
+    assert list(ordered_map(slow_square, range(12), threads=2)) == [x * x for x in range(12)]
+    done.clear()
+    results = ordered_map(slow_square, range(100), threads=2)
+    assert next(results) == 0
+    results.close()
+    assert 0 < len(done) <= 6, "at most two items per thread run ahead, and none after the stop"
+
+
+ARENA = """
+import os, sys
+import numpy as np
+from serialdyn.parallel import SharedArena
+arena = SharedArena(1 << 16)
+packed = arena.pack({"q": np.arange(1000.0), "strided": np.arange(10.0)[::2], "big": np.ones(20000)})
+read, write = os.pipe()
+if os.fork() == 0:
+    got = arena.unpack(packed)
+    ok = (np.array_equal(got["q"], np.arange(1000.0)) and np.array_equal(got["strided"], np.arange(0.0, 10.0, 2.0))
+          and np.array_equal(got["big"], np.ones(20000)))
+    os.write(write, b"1" if ok else b"0")
+    os._exit(0)
+os.wait()
+print(os.read(read, 1).decode(), len(packed.buffers), len(packed.pickle) > 20000 * 8)
+"""
+
+
+def test_a_shared_arena_hands_arrays_to_a_forked_process_and_what_does_not_fit_goes_in_the_pickle():
+    done = subprocess.run([sys.executable, "-c", ARENA], capture_output=True, text=True, check=True)
+    # q lies in the arena; the strided array is not contiguous and the big one does not fit (64 KiB):
+    # both travel inside the pickle, and all three arrive whole.
+    assert done.stdout.split() == ["1", "1", "True"]
+
+
+def test_a_weld_on_the_cpus_is_the_weld_on_one_thread_bit_for_bit(monkeypatch):
+    from serialdyn import ik
+    from serialdyn.weld import weld
+    from tests.weld_robots import ur5_like
+
+    monkeypatch.setattr(ik, "NEWTON_CHUNK", 97)  # the batched IK in many chunks, side by side
+    robot = ur5_like()
+    threaded = weld(robot, "examples/seams/line_zigzag.toml", time={"sample_rate": 200.0})
+    with limit_threads(1):
+        alone = weld(robot, "examples/seams/line_zigzag.toml", time={"sample_rate": 200.0})
+    assert threaded.tables() == alone.tables(), "every table the same to the byte"
+    assert threaded.summary_markdown() == alone.summary_markdown()

@@ -33,6 +33,7 @@ An unreachable point, a joint beyond its limits or a singular Jacobian stops the
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,6 +44,7 @@ from serialdyn.kinematics import chain_state, point_state, stack_vecs
 from serialdyn.model import BodyPoint, JointType, Robot, find_point, joint_units
 from serialdyn.motion.core import Motion
 from serialdyn.motion.paper import ScalarLaw
+from serialdyn.parallel import ordered_map
 
 IK_RTOL = 1e-12
 """Largest position error accepted, as a fraction of the size of the problem (the largest
@@ -579,11 +581,13 @@ class NumericalIK:
     def _replay(self, name: str, q: np.ndarray, dq: np.ndarray | None = None) -> np.ndarray:
         """The outputs (N, m) of the recorded recursion ``name`` (:meth:`_program`) at ``q`` (and ``dq``)."""
         n = q.shape[0]
-        evaluate = self._bound.get((name, n))
+        # The buffers of a bound program are its own: each thread binds its own copy.
+        key = (name, n, threading.get_ident())
+        evaluate = self._bound.get(key)
         if evaluate is None:
             if len(self._bound) >= BOUND_SIZES:
                 self._bound.clear()
-            evaluate = self._bound[name, n] = self._program(name).bind(n)
+            evaluate = self._bound[key] = self._program(name).bind(n)
         columns = [np.ascontiguousarray(c) for c in q.T[: len(self.bodies)]]
         if dq is not None:
             columns += [np.ascontiguousarray(c) for c in dq.T[: len(self.bodies)]]
@@ -851,14 +855,19 @@ class NumericalIK:
             getattr(c, name)[0] = getattr(out, name)[0]
         solved = self._coarse(c, coarse, scale, tol)
         end = int(idx[solved - 1])
-        i = 0
-        for start in range(1, end + 1, NEWTON_CHUNK):
-            sl = slice(start, min(start + NEWTON_CHUNK, end + 1))
+
+        def newton(sl: slice):
             k = np.searchsorted(idx[:solved], np.arange(sl.start, sl.stop), side="right") - 1
             dt = (t[sl] - coarse.t[k])[:, None]
             blk = target.slice(sl)
             qb, converged = self._newton_all(c.q[k] + c.dq[k] * dt + 0.5 * c.ddq[k] * dt**2, blk, scale, tol)
-            rates = self._rates(qb, blk, scale, lu=True)
+            return blk, qb, converged, self._rates(qb, blk, scale, lu=True)
+
+        # Each chunk starts from the coarse samples alone: the chunks are solved side by side, and
+        # checked in order, each against the last sample of the one before.
+        chunks = [slice(start, min(start + NEWTON_CHUNK, end + 1)) for start in range(1, end + 1, NEWTON_CHUNK)]
+        i = 0
+        for sl, (blk, qb, converged, rates) in zip(chunks, ordered_map(newton, chunks), strict=True):
             bad = [int(x) for x in np.flatnonzero(~converged)[:1]]
             jump = self._first_jump(out.q[i], out.dq[i], t[i], qb, rates[0], blk.t)
             bad += [] if jump is None else [jump]
@@ -866,7 +875,7 @@ class NumericalIK:
             found = self._problems(out, sl, qb, target, tol, rates)
             bad += [] if found is None else [found[0]]
             if bad:
-                return start + min(bad) - 1
+                return sl.start + min(bad) - 1
             i = sl.stop - 1
         return i
 

@@ -4,14 +4,19 @@ processes."""
 from __future__ import annotations
 
 import ctypes
+import mmap
 import multiprocessing
 import os
+import pickle
 import sys
+import threading
+from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from contextvars import ContextVar
-from typing import TypeVar
+from dataclasses import dataclass
+from typing import Any, TypeVar
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -96,6 +101,32 @@ def run_chunks(work: Callable[[int], None], starts: Sequence[int], threads: int)
                 pass
 
 
+def ordered_map(fn: Callable[[T], R], items: Sequence[T], threads: int | None = None) -> Iterator[R]:
+    """``fn(item)`` for every item, on up to ``threads`` threads (default: the CPUs), the results
+    yielded in order with at most two per thread computed ahead: for chunks consumed in order
+    (sums, a table written row after row, a search that stops at the first failure) whose work
+    NumPy runs without the GIL. Closing the iterator early waits for the items started.
+
+    Examples
+    --------
+    >>> list(ordered_map(lambda start: start * start, [0, 10, 20, 30], threads=2))
+    [0, 100, 400, 900]
+    """
+    workers = min(cpu_count() if threads is None else threads, len(items))
+    if workers <= 1:
+        for item in items:
+            yield fn(item)
+        return
+    with ThreadPoolExecutor(workers) as pool:
+        pending: deque = deque()
+        for item in items:
+            pending.append(pool.submit(fn, item))
+            if len(pending) > 2 * workers:
+                yield pending.popleft().result()
+        while pending:
+            yield pending.popleft().result()
+
+
 def forked_map(fn: Callable[[T], R], items: Iterable[T]) -> list[R]:
     """``[fn(x) for x in items]``, in forked processes when there are several CPUs and jobs.
 
@@ -133,3 +164,72 @@ def forked_started(fn: Callable[[T], R], items: Iterable[T]) -> Iterator[Callabl
         yield lambda: [f.result() for f in futures]
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+
+
+ARENA_BYTES = 1 << 30
+"""Size of a :class:`SharedArena` by default: address space, taken up only as objects are packed."""
+
+
+@dataclass(frozen=True)
+class Packed:
+    """An object packed into a :class:`SharedArena`: its pickle without the arrays' data, and where
+    that data lies in the arena (offset and length of each out-of-band buffer, in bytes)."""
+
+    pickle: bytes
+    buffers: tuple[tuple[int, int], ...]
+
+
+class SharedArena:
+    """Memory shared by this process and the processes it forks afterwards, for handing them large
+    objects: :meth:`pack` copies the arrays of an object into the arena once (pickle's out-of-band
+    buffers, protocol 5), and :meth:`unpack`, in a forked process, rebuilds the object around them
+    in place. Through a pipe the same data is copied three times: 0.16 s for the 42 MB of a
+    50k-sample weld's result, against 0.03 s here.
+
+    What does not fit in the rest of the arena, or is not contiguous, goes inside the pickle.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> arena = SharedArena(1 << 20)
+    >>> packed = arena.pack({"q": np.arange(4.0)})
+    >>> len(packed.pickle) < 200, packed.buffers  # the 32 bytes of q are in the arena
+    (True, ((0, 32),))
+    >>> arena.unpack(packed)["q"]  # as a forked process rebuilds it
+    array([0., 1., 2., 3.])
+    """
+
+    ALIGN = 64
+
+    def __init__(self, size: int = ARENA_BYTES) -> None:
+        self._map = mmap.mmap(-1, size)
+        self._used = 0
+        self._lock = threading.Lock()
+
+    def pack(self, obj: Any) -> Packed:
+        """``obj`` with its array data copied into the arena; the data stays there for the arena's life."""
+        placed: list[tuple[int, int]] = []
+
+        def place(buffer: pickle.PickleBuffer) -> bool:
+            try:
+                raw = buffer.raw()
+            except BufferError:
+                return True
+            n = raw.nbytes
+            start = -(-self._used // self.ALIGN) * self.ALIGN
+            if start + n > len(self._map):
+                return True
+            self._map[start: start + n] = raw
+            self._used = start + n
+            placed.append((start, n))
+            return False
+
+        with self._lock:
+            head = pickle.dumps(obj, protocol=5, buffer_callback=place)
+        return Packed(head, tuple(placed))
+
+    def unpack(self, packed: Packed) -> Any:
+        """The object of :meth:`pack`, its arrays views of the arena (in this process or one forked
+        from the process that made the arena, after the object was packed)."""
+        view = memoryview(self._map)
+        return pickle.loads(packed.pickle, buffers=[view[a: a + n] for a, n in packed.buffers])

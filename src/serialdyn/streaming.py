@@ -16,9 +16,7 @@ time grid of ``np.linspace`` a chunk at a time (:func:`linspace_chunk`).
 
 from __future__ import annotations
 
-from collections import deque
-from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TypeVar
 
@@ -134,31 +132,6 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
 
 
 
-
-
-def ordered_map(fn: Callable[[int], R], starts: Sequence[int], threads: int | None = None) -> Iterator[R]:
-    """``fn(start)`` for every chunk, on up to ``threads`` threads (default: the CPUs), the results
-    yielded in order with at most two per thread computed ahead: for chunks consumed in order
-    (sums, a table written row after row) whose work NumPy runs without the GIL.
-
-    Examples
-    --------
-    >>> list(ordered_map(lambda start: start * start, [0, 10, 20, 30], threads=2))
-    [0, 100, 400, 900]
-    """
-    workers = min(cpu_count() if threads is None else threads, len(starts))
-    if workers <= 1:
-        for start in starts:
-            yield fn(start)
-        return
-    with ThreadPoolExecutor(workers) as pool:
-        pending: deque = deque()
-        for start in starts:
-            pending.append(pool.submit(fn, start))
-            if len(pending) > 2 * workers:
-                yield pending.popleft().result()
-        while pending:
-            yield pending.popleft().result()
 
 
 # -- summaries accumulated chunk by chunk ----------------------------------------------------------
@@ -426,4 +399,4 @@ def small_ratio(jacobian: np.ndarray, floor: float) -> np.ndarray:
     return ratio
 
 __all__ = ["STREAM_CHUNK", "SUM_BLOCK", "BlockSum", "EnvelopeSamples", "SingularInstants", "SingularRuns",
-           "linspace_chunk", "ordered_map", "small_ratio", "stream_inverse_dynamics"]
+           "linspace_chunk", "small_ratio", "stream_inverse_dynamics"]

@@ -12,7 +12,7 @@ from __future__ import annotations
 import argparse
 import multiprocessing
 from collections.abc import Iterator
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
@@ -28,7 +28,7 @@ from serialdyn.io.tables import FORMATS
 from serialdyn.model import ModelError, joint_units
 from serialdyn.motion.seamfile import SeamFileError, load_weld
 from serialdyn.motion.weaving import Pattern
-from serialdyn.parallel import cpu_count, keep_freed_memory
+from serialdyn.parallel import Packed, SharedArena, cpu_count, keep_freed_memory
 from serialdyn.report.options import add_html_argument, finish
 from serialdyn.weld import WeldError, weld
 from serialdyn.weld.pipeline import IK_CHOICES
@@ -135,26 +135,43 @@ def _import_figures() -> None:
     import serialdyn.figures.weld  # noqa: F401
 
 
-def _figure_files(result, formats: tuple[str, ...]) -> dict[str, bytes]:
+_ARENA: list[SharedArena] = []
+"""The memory through which the figure process receives the weld (made before it is forked)."""
+
+
+def _figure_files(packed: Packed, formats: tuple[str, ...]) -> dict[str, bytes]:
     from serialdyn.figures import render, weld_figures
 
-    return render(weld_figures(result), formats)
+    return render(weld_figures(_ARENA[0].unpack(packed)), formats)
+
+
+class Drawer:
+    """The figure process of :func:`figure_process`."""
+
+    def __init__(self, pool: ProcessPoolExecutor, arena: SharedArena) -> None:
+        self._pool, self._arena = pool, arena
+
+    def figures(self, result, formats: tuple[str, ...]) -> Future[dict[str, bytes]]:
+        """The weld's figure files, drawn from now on (the result handed over in shared memory)."""
+        return self._pool.submit(_figure_files, self._arena.pack(result), formats)
 
 
 @contextmanager
-def figure_process(wanted: bool) -> Iterator[ProcessPoolExecutor | None]:
+def figure_process(wanted: bool) -> Iterator[Drawer | None]:
     """A process forked now, which imports matplotlib and the figures while this one solves the weld,
     then draws them (on all CPUs) while this one writes the tables: the imports leave the run's
     critical path. None where it would not pay (one CPU, no fork, no figures)."""
     if not wanted or cpu_count() < 2 or "fork" not in multiprocessing.get_all_start_methods():
         yield None
         return
+    _ARENA[:] = [SharedArena()]
     pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork"), initializer=_import_figures)
     try:
         pool.submit(int)  # starts the process at once
-        yield pool
+        yield Drawer(pool, _ARENA[0])
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
+        _ARENA.clear()
 
 
 def weld_scene(result):
@@ -188,16 +205,26 @@ def run(args: argparse.Namespace) -> int:
             raise CommandError(f"{exc}. Nothing was written to {args.out}.") from None
         except (WeldError, ModelError) as exc:
             raise CommandError(str(exc)) from None
-        if drawer is None:
-            files = result.files(figures=not args.no_figures, formats=args.formats, table_format=args.table_format)
-        else:
-            figures = drawer.submit(_figure_files, result, args.formats)
-            files = result.files(figures=False, table_format=args.table_format)
-            files.update(figures.result())
-    try:
-        written = write_folder(args.out, finish(files, partial(weld_scene, result), args.html))
-    except OutputError as exc:
-        raise CommandError(str(exc)) from None
+        scene = partial(weld_scene, result)
+        try:
+            if drawer is None:
+                files = result.files(figures=not args.no_figures, formats=args.formats,
+                                     table_format=args.table_format)
+                written = write_folder(args.out, finish(files, scene, args.html))
+            else:
+                figures = drawer.figures(result, args.formats)
+                tables = result.files(figures=False, table_format=args.table_format)
+                summary = tables.pop("summary.md")
+
+                def rest() -> dict[str, bytes]:
+                    # The tables are on disk by now: the summary (which embeds the figures) and the
+                    # report wait for the figures.
+                    done = finish({**tables, "summary.md": summary, **figures.result()}, scene, args.html)
+                    return {name: content for name, content in done.items() if name not in tables}
+
+                written = write_folder(args.out, tables, then=rest)
+        except OutputError as exc:
+            raise CommandError(str(exc)) from None
     sz = result.sizing
     f_units = joint_units(result.robot).force
     for j, name in enumerate(result.robot.actuator_names):

@@ -29,6 +29,13 @@ PNG_DPI = 150
 COLUMNS_PER_PIXEL = 1
 """Envelope columns per PNG pixel of an axes' width: one keeps each pixel column's extremes."""
 
+PNG_COMPRESSION = 1
+"""zlib level of the PNG files: line figures compress nearly as well at 1 as at the default 6 (the
+eight of a 50k-sample weld: 1.64 MB against 1.41 MB), and are written in 15 % less time (0.86 s
+against 1.01 s)."""
+
+_OPTIONS = {"png": {"pil_kwargs": {"compress_level": PNG_COMPRESSION}}}
+
 _METADATA = {"svg": {"Date": None}, "pdf": {"CreationDate": None, "ModDate": None}, "eps": None, "png": None}
 """No dates in the files: the same figure gives the same bytes (but in EPS, which has its own)."""
 
@@ -50,7 +57,7 @@ def figure_bytes(fig: Figure, fmt: str) -> bytes:
     buf = io.BytesIO()
     # A fixed salt makes SVG element ids the same from run to run.
     with matplotlib.rc_context({"svg.hashsalt": "serialdyn"}):
-        fig.savefig(buf, format=fmt, dpi=PNG_DPI, metadata=_METADATA[fmt])
+        fig.savefig(buf, format=fmt, dpi=PNG_DPI, metadata=_METADATA[fmt], **_OPTIONS.get(fmt, {}))
     return buf.getvalue()
 
 

@@ -477,6 +477,9 @@ def weld_figures(run) -> dict[str, FigureJob]:
     ``power``, ``tip_path_3d``, ``diagnostics``, ``tip_path_plane`` for a planar seam, and ``process``
     and ``deposit_map``.
 
+    They come the slowest to draw first, so that the processes that draw them side by side finish
+    together (the last figure taken is a short one).
+
     Examples
     --------
     >>> from serialdyn.weld import weld
@@ -484,22 +487,21 @@ def weld_figures(run) -> dict[str, FigureJob]:
     >>> from serialdyn.figures import render
     >>> jobs = weld_figures(run)
     >>> list(jobs)
-    ['joints', 'forces', 'power', 'tip_path_3d', 'diagnostics', 'tip_path_plane', 'process', 'deposit_map']
+    ['joints', 'forces', 'deposit_map', 'diagnostics', 'tip_path_plane', 'power', 'tip_path_3d', 'process']
     >>> sorted(render({"forces": jobs["forces"]}, ["png"]))
     ['forces.png']
     """
-    jobs: dict[str, FigureJob] = {
-        "joints": partial(joints_figure, run),
-        "forces": partial(forces_figure, run),
-        "power": partial(power_figure, run),
-        "tip_path_3d": partial(path_3d_figure, run),
-        "diagnostics": partial(diagnostics_figure, run),
-    }
+    process = getattr(run, "process", None) is not None
+    jobs: dict[str, FigureJob] = {"joints": partial(joints_figure, run), "forces": partial(forces_figure, run)}
+    if process:
+        jobs["deposit_map"] = partial(deposit_map_figure, run)
+    jobs["diagnostics"] = partial(diagnostics_figure, run)
     if plane_of_seam(run) is not None:
         jobs["tip_path_plane"] = partial(path_plane_figure, run)
-    if getattr(run, "process", None) is not None:
+    jobs["power"] = partial(power_figure, run)
+    jobs["tip_path_3d"] = partial(path_3d_figure, run)
+    if process:
         jobs["process"] = partial(process_figure, run)
-        jobs["deposit_map"] = partial(deposit_map_figure, run)
     return jobs
 
 

@@ -427,6 +427,28 @@ class _WriteBehind:
         self._thread.join()
 
 
+WRITE_THROUGH = 4 << 20
+"""Bytes of a file held in memory that are written, sent to disk and dropped from the cache at a
+time: the next piece takes the same pages again. On this machine class (a virtual machine) a page
+of cache touched for the first time costs far more than the write itself: the 56 MB of a 50k-sample
+weld's tables took 0.45 s of CPU written at once, 0.03 s in pieces."""
+
+
+def _write_through(fh: BinaryIO, content: bytes) -> None:
+    data = memoryview(content)
+    fd = fh.fileno()
+    for start in range(0, len(data), WRITE_THROUGH):
+        fh.write(data[start: start + WRITE_THROUGH])
+        fh.flush()
+        try:
+            os.fdatasync(fd)
+            os.posix_fadvise(fd, start, WRITE_THROUGH, os.POSIX_FADV_DONTNEED)
+        except (OSError, AttributeError):
+            # A file system without the calls (or a system): the rest goes in one write.
+            fh.write(data[start + WRITE_THROUGH:])
+            return
+
+
 def _write(path: Path, content: bytes | Callable[[BinaryIO], object], sync: bool = True) -> None:
     """Write ``content`` into the new file ``path``; with ``sync``, onto the disk before returning."""
     with open(path, "wb") as fh:
@@ -436,6 +458,8 @@ def _write(path: Path, content: bytes | Callable[[BinaryIO], object], sync: bool
                 content(behind)
             finally:
                 behind.close()
+        elif len(content) > WRITE_THROUGH:
+            _write_through(fh, content)
         else:
             fh.write(content)
         fh.flush()
@@ -497,14 +521,16 @@ def _link_tree(source: Path, dest: Path) -> None:
 
 
 def write_folder(out_dir: Path, files: Mapping[str, bytes | Callable[[BinaryIO], object]],
-                 keep: Sequence[str] = ()) -> list[Path]:
+                 keep: Sequence[str] = (), then: Callable[[], Mapping[str, bytes]] | None = None) -> list[Path]:
     """Replace the folder ``out_dir`` whole by one holding ``files`` (name -> content).
 
     A content is the file's bytes, or a function that writes them into the open binary file it
     is given (a table too long to hold in memory, written as it is computed).
 
     ``keep`` names sub-folders of the old ``out_dir`` that the new one takes over as they are (a
-    sweep's streamed dataset). Returns the paths of the files written (the marker :data:`MARKER` is
+    sweep's streamed dataset). ``then``, when given, is called once ``files`` are written, and the
+    files it returns are added: files still being made while the first are written (figures drawn
+    in other processes). Returns the paths of the files written (the marker :data:`MARKER` is
     added and not listed). Raises OutputError, leaving ``out_dir`` as it was, when it cannot be
     written or is a folder serialdyn did not write.
 
@@ -518,11 +544,11 @@ def write_folder(out_dir: Path, files: Mapping[str, bytes | Callable[[BinaryIO],
     >>> _ = write_folder(out, {"b.csv": b"t\\n1\\n"})  # the next run replaces the folder whole
     >>> sorted(p.name for p in out.iterdir())
     ['.serialdyn', 'b.csv']
+    >>> [p.name for p in write_folder(out, {"b.csv": b"t\\n1\\n"}, then=lambda: {"b.png": b"drawn meanwhile"})]
+    ['b.csv', 'b.png']
     """
     out_dir = Path(out_dir)
-    for name in (*files, *keep):
-        if not name or name == MARKER or Path(name).name != name or name in (".", ".."):
-            raise ValueError(f"output file name {name!r}: expected a plain file name")
+    _check_names((*files, *keep))
     check_writable(out_dir)
     try:
         out_dir.parent.mkdir(parents=True, exist_ok=True)
@@ -548,10 +574,17 @@ def write_folder(out_dir: Path, files: Mapping[str, bytes | Callable[[BinaryIO],
                 for name in keep:
                     if (target / name).is_dir() and name not in files:
                         _link_tree(target / name, staging / name)
+                names = list(files)
+                if then is not None:
+                    more = then()
+                    _check_names(more, taken=(*files, *keep))
+                    for name, content in more.items():
+                        _write(staging / name, content, sync=False)
+                    names += more
                 from serialdyn import __version__
                 _write(staging / MARKER, f"written by serialdyn {__version__}; the next run into this "
                                          "folder replaces it whole\n".encode(), sync=False)
-                _sync_files([staging / name for name in (*files, MARKER)])
+                _sync_files([staging / name for name in (*names, MARKER)])
                 _fsync_dir(staging)
                 _hook("staged")
                 _swap(staging, target)
@@ -562,7 +595,15 @@ def write_folder(out_dir: Path, files: Mapping[str, bytes | Callable[[BinaryIO],
         raise
     except OSError as exc:
         raise OutputError(f"{out_dir}: writing failed ({exc.strerror or exc}); the folder is unchanged") from exc
-    return [out_dir / name for name in files]
+    return [out_dir / name for name in names]
+
+
+def _check_names(names, taken: Sequence[str] = ()) -> None:
+    for name in names:
+        if not name or name == MARKER or Path(name).name != name or name in (".", ".."):
+            raise ValueError(f"output file name {name!r}: expected a plain file name")
+        if name in taken:
+            raise ValueError(f"output file name {name!r}: given twice")
 
 
 def _swap(staging: Path, target: Path) -> None:

@@ -324,7 +324,7 @@ def write_rows(fh: BinaryIO, names: Sequence[str], rows: Callable[[int], Sequenc
 
     workers = max(1, cpu_count() if processes is None else processes)
     if fmt != "csv" or workers < 2 or len(starts) < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        from serialdyn.streaming import ordered_map
+        from serialdyn.parallel import ordered_map
 
         def computed() -> Iterator[Sequence[np.ndarray]]:
             for columns in ordered_map(rows, starts, 1 if processes == 1 else None):

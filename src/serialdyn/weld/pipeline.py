@@ -15,7 +15,15 @@ from pathlib import Path
 
 import numpy as np
 
-from serialdyn.diagnostics import Channel, Continuity, continuity, joint_limits, manipulability, weld_events
+from serialdyn.diagnostics import (
+    Channel,
+    Continuity,
+    Manipulability,
+    continuity,
+    joint_limits,
+    manipulability,
+    weld_events,
+)
 from serialdyn.dynamics import Method, inverse_dynamics
 from serialdyn.finite import Source, guard
 from serialdyn.ik import (
@@ -35,9 +43,10 @@ from serialdyn.motion.seamfile import WeldSpec, load_weld
 from serialdyn.motion.timelaws import sample_times
 from serialdyn.motion.torch import torch_frames
 from serialdyn.motion.weaving import WeaveError, WeaveMode, WeldPath, tool_positions, weld_path
+from serialdyn.parallel import ordered_map
 from serialdyn.robots import capabilities
 from serialdyn.sizing import actuator_sizing
-from serialdyn.weld.process import process_of_weld
+from serialdyn.weld.process import WeldProcess, process_of_weld
 from serialdyn.weld.result import WeldResult
 from serialdyn.weld.spin import spin_law
 
@@ -369,18 +378,28 @@ def weld(robot: Robot | str | Path, seam: WeldSpec | str | Path, *, point: str |
     # One recursion along the weld's motion for both points' kinematics and both Jacobians.
     motion.require_joints(robot)
     state = chain_state(robot.bodies, *joint_columns(motion))
-    jac = task_jacobian_of(state, solution.point, solution.active,
-                           spec.tool.orientation is not None or spec.torch is not None, motion.samples)
     tip_point = find_point(robot, None)
     tracked, tip = point_kinematics_of(state, motion, solution.point), point_kinematics_of(state, motion, tip_point)
+
+    def task() -> Manipulability:
+        orientation = spec.tool.orientation is not None or spec.torch is not None
+        return manipulability(task_jacobian_of(state, solution.point, solution.active, orientation, motion.samples), t)
+
+    def tip_jacobian() -> Manipulability:
+        return manipulability(jacobian_0_of(state, robot, motion.samples, tip_point)[:, :3], t)
+
+    def process() -> WeldProcess:
+        return process_of_weld(robot, spec, t, path, solution, j_weave, track.path, tracked, tip, TCP,
+                               track.positions)
+
+    # The SVDs of the Jacobians and the process metrics are independent: side by side on the CPUs.
+    weld_process, task_m, tip_m = ordered_map(lambda part: part(), [process, task, tip_jacobian])
     return WeldResult(
         robot=robot, spec=spec, path=path, ik=solution, weave_joint=j_weave, motion=motion,
         tracked=tracked, tip=tip,
         forces=forces, sizing=actuator_sizing(forces, motion), continuity=cont,
-        limits=joint_limits(robot, motion, forces.Q), task=manipulability(jac, t),
-        tip_jacobian=manipulability(jacobian_0_of(state, robot, motion.samples, tip_point)[:, :3], t),
-        process=process_of_weld(robot, spec, t, path, solution, j_weave, track.path, tracked, tip, TCP,
-                                track.positions), spin=spin,
+        limits=joint_limits(robot, motion, forces.Q), task=task_m, tip_jacobian=tip_m,
+        process=weld_process, spin=spin,
     )
 
 

@@ -32,7 +32,7 @@ from serialdyn.jacobians import SINGULAR_RTOL, Singularities, point_jacobian_0
 from serialdyn.kinematics import PointKinematics, point_kinematics
 from serialdyn.model import Robot, joint_units
 from serialdyn.motion import Motion
-from serialdyn.parallel import keep_freed_memory
+from serialdyn.parallel import keep_freed_memory, ordered_map
 from serialdyn.progress import bar
 from serialdyn.robots.ttr import Span, TTRParameters, ttr_closed_form_forces, ttr_motion_at, ttr_robot
 from serialdyn.robots.ttr.motion import default_samples
@@ -43,7 +43,6 @@ from serialdyn.streaming import (
     SingularInstants,
     SingularRuns,
     linspace_chunk,
-    ordered_map,
     small_ratio,
 )
 
