@@ -66,6 +66,11 @@ def keep_freed_memory() -> bool:
     is mapped and faulted in afresh, and the page faults take as much time as the work. Arrays up to
     64 MiB then stay on the heap, which keeps up to 512 MiB of freed memory.
 
+    The memory taken afresh then comes in small pages: NumPy asks the kernel for huge pages for every
+    array over 4 MiB, and on a virtual machine whose free memory goes back to its host, as this
+    machine class's does, a huge page is taken back page by page at the first touch. Filling a new
+    array of 240 MB (the forces of 1e7 samples of 3 joints) took 2 s in huge pages, 0.1 s in small ones.
+
     Examples
     --------
     >>> from serialdyn.parallel import keep_freed_memory
@@ -73,8 +78,19 @@ def keep_freed_memory() -> bool:
     True
     """
     if not _KEPT:
+        _small_pages()
         _KEPT.append(_mallopt(_M_MMAP_THRESHOLD, 64 << 20) and _mallopt(_M_TRIM_THRESHOLD, 512 << 20))
     return _KEPT[0]
+
+
+def _small_pages() -> None:
+    # NumPy's switch of its huge-page advice (the NUMPY_MADVISE_HUGEPAGE environment variable, read
+    # when NumPy is imported, is the same switch).
+    from numpy._core import multiarray
+
+    switch = getattr(multiarray, "_set_madvise_hugepage", None)
+    if switch is not None:
+        switch(False)
 
 
 def _mallopt(option: int, value: int) -> bool:

@@ -27,7 +27,7 @@ from serialdyn.dynamics.common import JointForces, check_finite
 from serialdyn.finite import NonFiniteError
 from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
-from serialdyn.parallel import cpu_count, run_chunks
+from serialdyn.parallel import cpu_count, keep_freed_memory, run_chunks
 from serialdyn.progress import bar
 
 R = TypeVar("R")
@@ -79,7 +79,8 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
         Time samples per chunk; the result does not depend on it.
     threads : int, optional
         Threads that share the chunks (default: the CPUs available to the process); the result
-        does not depend on it.
+        does not depend on it. Over more than one chunk the process keeps the memory it frees
+        (:func:`serialdyn.parallel.keep_freed_memory`).
 
     Returns
     -------
@@ -111,6 +112,9 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
     samples = t.shape[0]
     key = recursion_tier(robot) if method == AUTO else Method(method)
     forces = _chunk_forces(robot, key)
+    if samples > chunk:
+        # Every chunk allocates its motion and kinematics again: the same memory, reused.
+        keep_freed_memory()
     out = np.empty((samples, robot.n))
 
     with bar(samples, f"{robot.name}: inverse dynamics") as progress:
