@@ -74,6 +74,15 @@ def test_weld_result_writes_what_the_command_writes(line_weld, tmp_path):
     assert_rel_close(motion.q, line_weld.motion.q, RTOL_ROUNDING, "joints.csv round trip")
 
 
+def test_weld_result_writes_its_figures_beside_the_tables_drawn_while_they_are_written(tmp_path):
+    short = weld("ttr", LINE, time={"sample_rate": 20.0})
+    written = short.write(tmp_path / "lib", formats=("png",))
+    assert {p.name for p in written} == set(short.files(formats=("png",)))
+    assert {"joints.png", "forces.png", "joints.csv", "summary.md"} <= {p.name for p in written}
+    assert (tmp_path / "lib" / "forces.csv").read_bytes() == short.tables()["forces.csv"]
+    assert (tmp_path / "lib" / "forces.png").read_bytes()[1:4] == b"PNG"
+
+
 def test_weld_result_plots_matplotlib_figures(line_weld):
     figures = line_weld.plot()
     assert {"joints", "forces", "power", "tip_path_3d", "diagnostics"} <= set(figures)

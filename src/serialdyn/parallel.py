@@ -202,7 +202,8 @@ class SharedArena:
     in place. Through a pipe the same data is copied three times: 0.16 s for the 42 MB of a
     50k-sample weld's result, against 0.03 s here.
 
-    What does not fit in the rest of the arena, or is not contiguous, goes inside the pickle.
+    What does not fit in the rest of the arena, or is not contiguous, goes inside the pickle; so
+    does everything when the system refuses the arena's address space.
 
     Examples
     --------
@@ -218,7 +219,10 @@ class SharedArena:
     ALIGN = 64
 
     def __init__(self, size: int = ARENA_BYTES) -> None:
-        self._map = mmap.mmap(-1, size)
+        try:
+            self._map = mmap.mmap(-1, size)
+        except OSError:
+            self._map = mmap.mmap(-1, mmap.PAGESIZE)
         self._used = 0
         self._lock = threading.Lock()
 

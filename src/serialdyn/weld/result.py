@@ -178,7 +178,14 @@ class WeldResult:
     def write(self, out_dir: str | Path, figures: bool = True, formats: tuple[str, ...] = DEFAULT_FORMATS,
               table_format: str = "csv") -> list[Path]:
         """Write :meth:`files` into the folder ``out_dir`` all at once; returns the paths written."""
-        return write_folder(Path(out_dir), self.files(figures, formats, table_format))
+        if not figures:
+            return write_folder(Path(out_dir), self.files(False, formats, table_format))
+        from serialdyn.figures import weld_figures
+        from serialdyn.figures.core import rendering
+
+        # The tables go to disk while the figures are drawn in forked processes.
+        with rendering(weld_figures(self), formats) as drawn:
+            return write_folder(Path(out_dir), self.files(False, formats, table_format), then=drawn)
 
     # -- figures -------------------------------------------------------------------------------------
 
