@@ -133,3 +133,14 @@ def test_a_weld_on_the_cpus_is_the_weld_on_one_thread_bit_for_bit(monkeypatch):
         alone = weld(robot, "examples/seams/line_zigzag.toml", time={"sample_rate": 200.0})
     assert threaded.tables() == alone.tables(), "every table the same to the byte"
     assert threaded.summary_markdown() == alone.summary_markdown()
+
+
+def test_small_pages_holds_for_its_context_and_gives_numpy_back_its_setting():
+    from numpy._core import multiarray
+
+    from serialdyn.parallel import small_pages
+
+    before = multiarray._get_madvise_hugepage()
+    with small_pages():
+        assert multiarray._get_madvise_hugepage() is False
+    assert multiarray._get_madvise_hugepage() == before

@@ -66,10 +66,6 @@ def keep_freed_memory() -> bool:
     is mapped and faulted in afresh, and the page faults take as much time as the work. Arrays up to
     64 MiB then stay on the heap, which keeps up to 512 MiB of freed memory.
 
-    The memory taken afresh then comes in small pages: NumPy asks the kernel for huge pages for every
-    array over 4 MiB, and on a virtual machine whose free memory goes back to its host, as this
-    machine class's does, a huge page is taken back page by page at the first touch. Filling a new
-    array of 240 MB (the forces of 1e7 samples of 3 joints) took 2 s in huge pages, 0.1 s in small ones.
 
     Examples
     --------
@@ -78,19 +74,40 @@ def keep_freed_memory() -> bool:
     True
     """
     if not _KEPT:
-        _small_pages()
         _KEPT.append(_mallopt(_M_MMAP_THRESHOLD, 64 << 20) and _mallopt(_M_TRIM_THRESHOLD, 512 << 20))
     return _KEPT[0]
 
 
-def _small_pages() -> None:
-    # NumPy's switch of its huge-page advice (the NUMPY_MADVISE_HUGEPAGE environment variable, read
-    # when NumPy is imported, is the same switch).
+@contextmanager
+def small_pages() -> Iterator[None]:
+    """The arrays allocated in this context take small pages (Linux): for a large result filled once
+    and then handed back, such as the forces of a long streamed run.
+
+    NumPy asks the kernel for huge pages for every array over 4 MiB. On a virtual machine whose free
+    memory goes back to its host, as this machine class's does, a huge page taken afresh is brought
+    back page by page at its first touch: filling a new 240 MB array (the forces of 1e7 samples of 3
+    joints) took 1.9-2.7 s in huge pages, 0.11 s in small ones, each in a new process. Huge pages
+    pay where the same memory is swept again and again; small ones where it is touched once.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> with small_pages():
+    ...     forces = np.empty((1_000_000, 3))
+    >>> forces.shape
+    (1000000, 3)
+    """
     from numpy._core import multiarray
 
+    # NumPy's switch of its huge-page advice (NUMPY_MADVISE_HUGEPAGE sets it at import); it returns the
+    # setting it replaces.
     switch = getattr(multiarray, "_set_madvise_hugepage", None)
-    if switch is not None:
-        switch(False)
+    before = switch(False) if switch is not None else None
+    try:
+        yield
+    finally:
+        if switch is not None:
+            switch(before)
 
 
 def _mallopt(option: int, value: int) -> bool:

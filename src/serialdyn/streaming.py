@@ -27,7 +27,7 @@ from serialdyn.dynamics.common import JointForces, check_finite
 from serialdyn.finite import NonFiniteError
 from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
-from serialdyn.parallel import cpu_count, keep_freed_memory, run_chunks
+from serialdyn.parallel import cpu_count, keep_freed_memory, run_chunks, small_pages
 from serialdyn.progress import bar
 
 R = TypeVar("R")
@@ -115,7 +115,8 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
     if samples > chunk:
         # Every chunk allocates its motion and kinematics again: the same memory, reused.
         keep_freed_memory()
-    out = np.empty((samples, robot.n))
+    with small_pages():
+        out = np.empty((samples, robot.n))
 
     with bar(samples, f"{robot.name}: inverse dynamics") as progress:
         def work(start: int) -> None:
