@@ -9,7 +9,8 @@ kinematics) stretched to 0.5 m along y; the UR5 is example-robot-data's URDF.
   dynamics, diagnostics, process metrics, tables, figures in PNG and SVG, the folder written), wall
   time and CPU time (the process and its figure workers);
 - linear in samples: the library call (:func:`serialdyn.weld.weld`) and its tables at 1/4, 1/2 and
-  all of the samples (sample rates 250, 500, 1000 per second), CPU time, a straight-line fit;
+  all of the samples (sample rates 250, 500, 1000 per second), CPU time on one thread (the cost of
+  the work, without the threads' waiting for one another), a straight-line fit;
 - phases: the CPU time of each part of the command in one new process, one after the other (the
   imports, the weld with its inverse kinematics, dynamics, diagnostics and process, the tables,
   each figure in PNG and SVG): where the time goes, whatever the load.
@@ -85,8 +86,9 @@ def end_to_end(urdf: Path, seam: Path, folder: Path, repeats: int) -> dict:
 
 
 def linearity(urdf: Path, seam: Path, repeats: int) -> dict:
-    """CPU seconds of the library weld and its tables at each of :data:`LINEARITY_RATES`."""
+    """CPU seconds of the library weld and its tables at each of :data:`LINEARITY_RATES`, on one thread."""
     from serialdyn.io import load_robot
+    from serialdyn.parallel import limit_threads
     from serialdyn.weld import weld
 
     robot = load_robot(urdf)
@@ -95,8 +97,9 @@ def linearity(urdf: Path, seam: Path, repeats: int) -> dict:
         cpu, wall, samples = [], [], 0
         for i in range(repeats + 1):
             c0, w0 = time.process_time(), time.perf_counter()
-            result = weld(robot, seam, time={"sample_rate": rate})
-            result.tables()
+            with limit_threads(1):
+                result = weld(robot, seam, time={"sample_rate": rate})
+                result.tables()
             if i:
                 cpu.append(time.process_time() - c0)
                 wall.append(time.perf_counter() - w0)
@@ -209,7 +212,7 @@ def markdown(result: dict) -> str:
         f"{lin['points'][-1]['samples']} | {e2e['wall_s']:.2f} s | {e2e['cpu_s']:.2f} s |",
     ]
     for p in lin["points"]:
-        lines.append(f"| library weld + tables at {p['rate']:g} Hz | {p['samples']} | {p['wall_s']:.2f} s "
+        lines.append(f"| library weld + tables at {p['rate']:g} Hz (one thread) | {p['samples']} | {p['wall_s']:.2f} s "
                      f"| {p['cpu_s']:.2f} s |")
     lines += ["", f"CPU time = {lin['slope_us_per_sample']:.1f} µs/sample x samples + {lin['intercept_s']:.2f} s "
                   f"(R² {lin['r2']:.4f})."]
