@@ -203,3 +203,20 @@ def test_chunks_solved_side_by_side_stop_where_the_continuation_does(small_chunk
     batched, reference = stops(ur5_like(), target, initial=UR5_START)
     assert reference.sample > 3 * ik.NEWTON_CHUNK
     assert_same_stop(batched, reference)
+
+
+def test_the_buffers_a_thread_bound_go_with_the_thread(monkeypatch):
+    import threading
+
+    monkeypatch.setattr(ik, "BOUND_SIZES", 10**6)  # no clearing by count: only the threads' ends count
+
+    robot = ur5_like()
+    target, options = seam_target(robot, "line_zigzag", 200.0)
+    solver = NumericalIK(robot, **options)
+    with limit_threads(1):
+        worker = threading.Thread(target=solver.solve, args=(target,))
+        worker.start()
+        worker.join()
+        assert any(key[2] == worker.ident for key in solver._bound)
+        solver.solve(target)
+    assert not any(key[2] == worker.ident for key in solver._bound), "kept after its thread ended"

@@ -581,10 +581,14 @@ class NumericalIK:
     def _replay(self, name: str, q: np.ndarray, dq: np.ndarray | None = None) -> np.ndarray:
         """The outputs (N, m) of the recorded recursion ``name`` (:meth:`_program`) at ``q`` (and ``dq``)."""
         n = q.shape[0]
-        # The buffers of a bound program are its own: each thread binds its own copy.
+        # The buffers of a bound program are its own: each thread binds its own copy, kept while the
+        # thread lives.
         key = (name, n, threading.get_ident())
         evaluate = self._bound.get(key)
         if evaluate is None:
+            alive = {thread.ident for thread in threading.enumerate()}
+            for old in [k for k in self._bound if k[2] not in alive]:
+                del self._bound[old]
             if len(self._bound) >= BOUND_SIZES:
                 self._bound.clear()
             evaluate = self._bound[key] = self._program(name).bind(n)

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TypeVar
 
 import numpy as np
 
@@ -29,8 +28,6 @@ from serialdyn.model import Robot
 from serialdyn.motion.core import Motion
 from serialdyn.parallel import cpu_count, keep_freed_memory, run_chunks, small_pages
 from serialdyn.progress import bar
-
-R = TypeVar("R")
 
 STREAM_CHUNK = 16384
 """Time samples per chunk: a chunk's motion and kinematics stay within a few MB (cache-sized),
@@ -134,9 +131,6 @@ def stream_inverse_dynamics(robot: Robot, motion_at: Callable[[np.ndarray], Moti
         run_chunks(work, range(0, samples, chunk), cpu_count() if threads is None else threads)
     check_finite(out, robot.joint_names, t, f"{robot.name}: {key.value} force")
     return JointForces.of(robot, t, out, key.value)
-
-
-
 
 
 # -- summaries accumulated chunk by chunk ----------------------------------------------------------
