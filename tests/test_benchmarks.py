@@ -142,6 +142,17 @@ def test_readme_section_is_replaced():
     assert run.BEGIN in run.README.read_text() and run.END in run.README.read_text()
 
 
+def test_both_readmes_carry_the_whole_latest_full_run():
+    latest = (run.RESULTS / "latest.md").read_text()
+    for readme in (run.README, run.PROJECT_README):
+        section = readme.read_text().partition(run.BEGIN)[2].partition(run.END)[0]
+        assert section.strip() == latest.strip(), readme
+    # Every part of the run, with its targets: the README snippet and the weld among them.
+    for part in ("the README snippet as written", "**Weld at scale**", "end to end (wall)", "## Long runs",
+                 "**Cold start of the generated kernels**", "## One state from Python", "**Closed loop**"):
+        assert part in latest, part
+
+
 def test_results_are_written_file_by_file_beside_the_others(tmp_path):
     """The results folder holds every benchmark's files and the recorded runs; the README's folder
     holds the sources: writing one benchmark's files leaves the rest in place."""
