@@ -84,10 +84,10 @@ def small_pages() -> Iterator[None]:
     and then handed back, such as the forces of a long streamed run.
 
     NumPy asks the kernel for huge pages for every array over 4 MiB. On a virtual machine whose free
-    memory goes back to its host, as this machine class's does, a huge page taken afresh is brought
-    back page by page at its first touch: filling a new 240 MB array (the forces of 1e7 samples of 3
-    joints) took 1.9-2.7 s in huge pages, 0.11 s in small ones, each in a new process. Huge pages
-    pay where the same memory is swept again and again; small ones where it is touched once.
+    memory goes back to its host, such as the benchmarks' 2-CPU one, a huge page taken afresh is
+    brought back page by page at its first touch: filling a new 240 MB array (the forces of 1e7
+    samples of 3 joints) took 1.9-2.7 s in huge pages, 0.11 s in small ones, each in a new process.
+    Huge pages pay where the same memory is swept again and again; small ones where it is touched once.
 
     Examples
     --------

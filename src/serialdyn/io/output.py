@@ -429,9 +429,10 @@ class _WriteBehind:
 
 WRITE_THROUGH = 4 << 20
 """Bytes of a file held in memory that are written, sent to disk and dropped from the cache at a
-time: the next piece takes the same pages again. On this machine class (a virtual machine) a page
-of cache touched for the first time costs far more than the write itself: the 56 MB of a 50k-sample
-weld's tables took 0.45 s of CPU written at once, 0.03 s in pieces."""
+time: the next piece takes the same pages again. On a virtual machine whose free memory goes back
+to its host, a page of cache touched for the first time costs far more than the write itself: the
+56 MB of a 50k-sample weld's tables took 0.45 s of CPU written at once, 0.03 s in pieces, on the
+benchmarks' 2-CPU virtual machine."""
 
 
 def _write_through(fh: BinaryIO, content: bytes) -> None:
