@@ -12,7 +12,7 @@ from scipy.spatial.transform import Rotation
 
 from serialdyn.ik import IKError, NumericalIK, PointTarget, rotation_vector
 from serialdyn.kinematics import kinematics, point_kinematics
-from serialdyn.model import Body, BodyPoint
+from serialdyn.model import BodyPoint
 from serialdyn.motion import Motion
 from serialdyn.motion.seams import LineSeam
 from serialdyn.motion.timelaws import TravelLaw, sample_times
@@ -20,7 +20,7 @@ from serialdyn.motion.weaving import Pattern, Weave, weld_path
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
 from serialdyn.robots.ttr.ik import ttr_inverse_kinematics
 from tests.helpers import RTOL_FINITE_DIFF, RTOL_METHODS, RTOL_ROUNDING, assert_rel_close, central_difference
-from tests.weld_robots import ur5_like
+from tests.weld_robots import ur5_base_limited, ur5_like
 
 UR5_START = np.array([0.0, -1.2, 1.6, -1.97, -1.5708, 0.0])
 O3 = BodyPoint("O3", 2, np.zeros(3))
@@ -167,14 +167,8 @@ def test_an_unreachable_point_stops_and_keeps_what_was_solved():
 
 
 def test_a_joint_limit_stops_the_solution():
-    robot = ur5_like()
-    bodies = list(robot.bodies)
-    b = bodies[0]
-    bodies[0] = Body(b.name, b.joint, b.rotation, b.offset, b.mass, b.com, b.inertia, b.joint_name,
-                     q_min=-0.05, q_max=0.05)
-    limited = type(robot)(robot.name, tuple(bodies), robot.gravity, robot.points, robot.tip)
     with pytest.raises(IKError) as err:
-        NumericalIK(limited, initial=UR5_START).solve(weld_target(weave=False))
+        NumericalIK(ur5_base_limited(), initial=UR5_START).solve(weld_target(weave=False))
     assert err.value.reason == "joint limit"
     assert re.search(r"joint 'q1' reaches -?0\.05\d* rad, beyond its (upper|lower) limit -?0\.05 rad", str(err.value))
 

@@ -13,7 +13,7 @@ import pytest
 
 from serialdyn import ik
 from serialdyn.ik import COARSE_STRIDE, DLS_DAMPING, IKError, NumericalIK, PointTarget, damped_step
-from serialdyn.model import Body, BodyPoint
+from serialdyn.model import BodyPoint
 from serialdyn.motion import Motion
 from serialdyn.motion.seamfile import load_weld
 from serialdyn.motion.timelaws import sample_times
@@ -23,7 +23,7 @@ from serialdyn.parallel import limit_threads
 from serialdyn.robots.ttr import TTRParameters, ttr_motion, ttr_robot
 from tests.helpers import RTOL_METHODS, assert_rel_close
 from tests.test_ik import UR5_START, shifted_ttr_motion, target_of, weld_target
-from tests.weld_robots import ur5_like
+from tests.weld_robots import ur5_base_limited, ur5_like
 
 RTOL_STRATEGIES = RTOL_METHODS
 """Both strategies stop Newton at a residual of IK_RTOL (1e-12) of the problem's size; the joint
@@ -142,13 +142,8 @@ def test_the_strategies_stop_at_the_same_unreachable_point():
 
 
 def test_the_strategies_stop_at_the_same_joint_limit():
-    robot = ur5_like()
-    bodies = list(robot.bodies)
-    b = bodies[0]
-    bodies[0] = Body(b.name, b.joint, b.rotation, b.offset, b.mass, b.com, b.inertia, b.joint_name,
-                     q_min=-0.05, q_max=0.05)
-    limited = type(robot)(robot.name, tuple(bodies), robot.gravity, robot.points, robot.tip)
-    batched, reference = stops(limited, weld_target(weave=False, t=np.linspace(0.0, 5.5, 600)), initial=UR5_START)
+    batched, reference = stops(ur5_base_limited(), weld_target(weave=False, t=np.linspace(0.0, 5.5, 600)),
+                               initial=UR5_START)
     assert reference.reason == "joint limit" and reference.sample > 4 * COARSE_STRIDE
     assert re.search(r"joint 'q1' reaches", str(reference))
     assert_same_stop(batched, reference)

@@ -5,6 +5,8 @@ masses; SI units. Its ``tool0`` follows the URDF's to the URDF's rounding (check
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from serialdyn.model import Body, BodyPoint, JointType, Robot
@@ -37,3 +39,11 @@ def ur5_like() -> Robot:
                            inertia=inertia, joint_name=f"q{k + 1}", q_min=-2 * np.pi, q_max=2 * np.pi))
     flange = BodyPoint("tool0", 5, np.array([0.0, 0.0, UR5_D[5]]))
     return Robot("ur5_like", tuple(bodies), points=(flange,), tip="tool0")
+
+
+def ur5_base_limited(half: float = 0.05) -> Robot:
+    """:func:`ur5_like` with its base joint limited to +-``half`` rad: a seam that turns the base
+    further stops at that limit."""
+    robot = ur5_like()
+    base = replace(robot.bodies[0], q_min=-half, q_max=half)
+    return replace(robot, bodies=(base, *robot.bodies[1:]))
