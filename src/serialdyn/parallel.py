@@ -66,7 +66,6 @@ def keep_freed_memory() -> bool:
     is mapped and faulted in afresh, and the page faults take as much time as the work. Arrays up to
     64 MiB then stay on the heap, which keeps up to 512 MiB of freed memory.
 
-
     Examples
     --------
     >>> from serialdyn.parallel import keep_freed_memory
